@@ -1,0 +1,3 @@
+//! Analysis beside the simulations: spectra (and, later, statics and harmonic balance).
+
+pub mod spectrum;

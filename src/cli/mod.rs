@@ -1,0 +1,37 @@
+//! The command line: one module per subcommand, each a clap `Args` struct with a `run`.
+
+pub mod common;
+pub mod params_cmd;
+pub mod parse;
+pub mod simulate;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// magpend: nonlinear dynamics of the coil-driven magnetic pendulum (Nana et al., MSSP 2024).
+///
+/// Units everywhere: seconds, hertz, radians, rad/s, amperes, N·m.
+#[derive(Parser, Debug)]
+#[command(name = "magpend", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
+    Simulate(simulate::SimulateCmd),
+    /// Print the parameter set in use with the derived σ, ε and natural frequency.
+    Params(params_cmd::ParamsCmd),
+}
+
+impl Cli {
+    /// Runs the chosen subcommand.
+    pub fn run(self) -> Result<()> {
+        match self.command {
+            Command::Simulate(c) => c.run(),
+            Command::Params(c) => c.run(),
+        }
+    }
+}

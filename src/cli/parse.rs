@@ -1,0 +1,132 @@
+//! Value parsers for the command line: each rejects bad input with a message naming the value and
+//! what is accepted.
+
+/// A finite number.
+pub fn finite(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{s} is not finite: expected a finite number"))
+    }
+}
+
+/// A finite number > 0.
+pub fn positive(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} is out of range: expected a finite number > 0"))
+    }
+}
+
+/// A duty cycle in the open interval (0, 1).
+pub fn duty(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "duty {s} is out of range: expected a fraction in (0, 1)"
+        ))
+    }
+}
+
+/// A whole number of periods >= 0.
+pub fn periods(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    if t.starts_with('-') {
+        return Err(format!(
+            "{s} is negative: expected a whole number of periods >= 0"
+        ));
+    }
+    t.parse()
+        .map_err(|_| format!("'{s}' is not a whole number of periods >= 0"))
+}
+
+/// A count >= 1.
+pub fn count(s: &str) -> Result<u32, String> {
+    let t = s.trim();
+    match t.parse::<u32>() {
+        Ok(v) if v >= 1 => Ok(v),
+        _ => Err(format!("'{s}' is not a whole number >= 1")),
+    }
+}
+
+/// An initial condition `THETA0,OMEGA0` (rad, rad/s).
+pub fn ic(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 2 {
+        return Err(format!(
+            "'{s}' is not THETA0,OMEGA0 (two numbers, rad and rad/s, e.g. -0.3,0.5)"
+        ));
+    }
+    Ok([finite(parts[0])?, finite(parts[1])?])
+}
+
+/// A grid axis `MIN:MAX:N`: N cells over [MIN, MAX], values at cell centres.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct AxisSpec {
+    /// Lower edge.
+    pub min: f64,
+    /// Upper edge.
+    pub max: f64,
+    /// Number of cells.
+    pub n: usize,
+}
+
+impl AxisSpec {
+    /// The centre of cell `i`: `MIN + (i + ½)(MAX − MIN)/N`.
+    pub fn centre(&self, i: usize) -> f64 {
+        self.min + (i as f64 + 0.5) * (self.max - self.min) / self.n as f64
+    }
+
+    /// All cell centres.
+    pub fn centres(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.centre(i)).collect()
+    }
+}
+
+/// Parses `MIN:MAX:N` with MIN < MAX and N >= 1.
+pub fn axis(s: &str) -> Result<AxisSpec, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!("'{s}' is not MIN:MAX:N (e.g. 0.2:10:256)"));
+    }
+    let (min, max) = (finite(parts[0])?, finite(parts[1])?);
+    let n: usize = parts[2]
+        .trim()
+        .parse()
+        .map_err(|_| format!("N = '{}' in '{s}' is not a whole number >= 1", parts[2]))?;
+    if n == 0 {
+        return Err(format!("N = 0 in '{s}': expected at least 1 cell"));
+    }
+    if min >= max {
+        return Err(format!("MIN = {min} is not below MAX = {max} in '{s}'"));
+    }
+    Ok(AxisSpec { min, max, n })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parsers_accept_and_reject() {
+        assert_eq!(ic("-0.3,0.5").unwrap(), [-0.3, 0.5]);
+        assert!(ic("0.1").is_err());
+        assert!(positive("0").is_err());
+        assert!(positive("nan").is_err());
+        assert!(positive("inf").is_err());
+        assert!(duty("1").is_err());
+        assert!(periods("-3").unwrap_err().contains("negative"));
+        let a = axis("0:1:4").unwrap();
+        assert_eq!(a.centre(0), 0.125);
+        assert!(axis("1:1:4").is_err());
+        assert!(axis("0:1:0").is_err());
+    }
+}

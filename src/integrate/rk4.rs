@@ -1,0 +1,67 @@
+//! Classic fixed-step fourth-order Runge–Kutta, knowing nothing of the physics.
+//!
+//! The right-hand side is a closure of the stage (start, middle or end of the step) and the state:
+//! the caller decides what the stage means for its time-dependent terms. This keeps the forcing
+//! phase in the caller's integer step counter instead of a floating-point time.
+
+use super::real::Real;
+
+/// Where in the step `[t_k, t_k + h]` a right-hand-side evaluation lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// `t_k` (stage 1).
+    Start,
+    /// `t_k + h/2` (stages 2 and 3).
+    Mid,
+    /// `t_k + h` (stage 4).
+    End,
+}
+
+/// One RK4 step of size `h` for a `D`-dimensional state.
+#[inline(always)]
+pub fn rk4_step<R: Real, const D: usize>(
+    x: &[R; D],
+    h: R,
+    mut rhs: impl FnMut(Stage, &[R; D]) -> [R; D],
+) -> [R; D] {
+    let half = R::from_f64(0.5) * h;
+    let sixth = h / R::from_f64(6.0);
+    let two = R::from_f64(2.0);
+    let k1 = rhs(Stage::Start, x);
+    let x2 = axpy(x, half, &k1);
+    let k2 = rhs(Stage::Mid, &x2);
+    let x3 = axpy(x, half, &k2);
+    let k3 = rhs(Stage::Mid, &x3);
+    let x4 = axpy(x, h, &k3);
+    let k4 = rhs(Stage::End, &x4);
+    let mut out = *x;
+    for i in 0..D {
+        out[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+    }
+    out
+}
+
+#[inline(always)]
+fn axpy<R: Real, const D: usize>(x: &[R; D], a: R, y: &[R; D]) -> [R; D] {
+    let mut out = *x;
+    for i in 0..D {
+        out[i] += a * y[i];
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// x' = -x: one step must match e^{-h} to O(h^5).
+    #[test]
+    fn local_error_is_fifth_order() {
+        let err = |h: f64| {
+            let x = rk4_step(&[1.0f64], h, |_, x| [-x[0]]);
+            (x[0] - (-h).exp()).abs()
+        };
+        let ratio = err(0.1) / err(0.05);
+        assert!((ratio - 32.0).abs() < 2.0, "ratio {ratio}");
+    }
+}

@@ -1,0 +1,97 @@
+//! One trajectory on the CPU f64 reference path, recorded step by step (`magpend simulate`).
+
+use crate::integrate::StepsPerPeriod;
+use crate::model::{Coeffs, Current, Driven, Params, TorqueModel};
+use crate::with_torque_law;
+
+/// What to integrate and what to keep.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct TrajectorySpec {
+    /// Torque model.
+    pub model: TorqueModel,
+    /// Coil current.
+    pub current: Current,
+    /// Forcing frequency, Hz (for `dc`, the stroboscopic sampling frequency).
+    pub f: f64,
+    /// Initial (θ, ω), rad and rad/s.
+    pub ic: [f64; 2],
+    /// Periods integrated before recording.
+    pub transient: u64,
+    /// Periods recorded.
+    pub periods: u64,
+    /// Steps per period.
+    pub n: StepsPerPeriod,
+}
+
+/// A recorded trajectory: every step of the recorded window, and its stroboscopic points.
+#[derive(Clone, Debug, Default)]
+pub struct Trajectory {
+    /// Time of each sample, s (from the start of the integration).
+    pub t: Vec<f64>,
+    /// θ, rad.
+    pub theta: Vec<f64>,
+    /// ω = θ', rad/s.
+    pub omega: Vec<f64>,
+    /// Coil current at each sample, A.
+    pub current: Vec<f64>,
+    /// Stroboscopic points (t, θ, ω) at t = nT, n over the recorded window.
+    pub poincare: Vec<[f64; 3]>,
+    /// The time step, s.
+    pub dt: f64,
+    /// Whether the state became non-finite (recording stops there).
+    pub diverged: bool,
+}
+
+/// Integrates `spec` in f64 and records the window after the transient.
+pub fn simulate(params: &Params, spec: &TrajectorySpec) -> Trajectory {
+    with_torque_law!(spec.model, L => run::<L>(params, spec))
+}
+
+fn run<L: crate::model::TorqueLaw>(params: &Params, spec: &TrajectorySpec) -> Trajectory {
+    let sys = Driven::<f64, L>::new(Coeffs::new(params), spec.current, spec.f, spec.n);
+    let n = spec.n.get();
+    let period = 1.0 / spec.f;
+    let mut x = spec.ic;
+    for _ in 0..spec.transient {
+        x = sys.periods(x, 1);
+        if !x[0].is_finite() || !x[1].is_finite() {
+            return Trajectory {
+                dt: sys.h,
+                diverged: true,
+                ..Default::default()
+            };
+        }
+    }
+    let cap = (spec.periods as usize) * n as usize + 1;
+    let mut tr = Trajectory {
+        t: Vec::with_capacity(cap),
+        theta: Vec::with_capacity(cap),
+        omega: Vec::with_capacity(cap),
+        current: Vec::with_capacity(cap),
+        poincare: Vec::with_capacity(spec.periods as usize + 1),
+        dt: sys.h,
+        diverged: false,
+    };
+    let push = |tr: &mut Trajectory, p: u64, k: u32, x: [f64; 2]| {
+        let t = (p as f64 + k as f64 / n as f64) * period;
+        tr.t.push(t);
+        tr.theta.push(x[0]);
+        tr.omega.push(x[1]);
+        tr.current.push(spec.current.stage_values(k % n, n)[0]);
+    };
+    for p in spec.transient..spec.transient + spec.periods {
+        tr.poincare.push([p as f64 * period, x[0], x[1]]);
+        for k in 0..n {
+            push(&mut tr, p, k, x);
+            x = sys.step(&x, k);
+            if !x[0].is_finite() || !x[1].is_finite() {
+                tr.diverged = true;
+                return tr;
+            }
+        }
+    }
+    let end = spec.transient + spec.periods;
+    push(&mut tr, end, 0, x);
+    tr.poincare.push([end as f64 * period, x[0], x[1]]);
+    tr
+}

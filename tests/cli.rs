@@ -1,0 +1,187 @@
+//! Black-box tests of the binary: outputs, and one-line errors for bad input.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::path::Path;
+
+fn magpend() -> Command {
+    Command::cargo_bin("magpend").unwrap()
+}
+
+/// Runs `args` expecting failure with a single-line error containing `needle`.
+fn fails_with(args: &[&str], needle: &str) {
+    let out = magpend().args(args).output().unwrap();
+    assert!(!out.status.success(), "{args:?} succeeded");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: expected one line, got:\n{err}");
+    assert!(lines[0].starts_with("Error: "), "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: '{needle}' not in: {err}");
+}
+
+fn quick(dir: &Path) -> Vec<String> {
+    ["simulate", "--transient", "20", "--periods", "10", "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([dir.display().to_string()])
+        .collect()
+}
+
+#[test]
+fn simulate_writes_every_output_and_reports_fig6a_peak() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    magpend()
+        .args([
+            "simulate",
+            "--model",
+            "charges",
+            "--current",
+            "sine",
+            "--f",
+            "3.2",
+            "--im",
+            "0.2",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("dominant peaks: 1.6000 Hz"));
+    for f in [
+        "trajectory.csv",
+        "poincare.csv",
+        "phase.png",
+        "spectrum.png",
+        "meta.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("meta.json")).unwrap()).unwrap();
+    assert_eq!(meta["settings"]["steps_per_period"], 1250);
+    assert!(meta["version"].is_string());
+    assert!((meta["derived"]["sigma_Nm_per_A"].as_f64().unwrap() - 1.6135e-3).abs() < 1e-7);
+    let head = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert!(head.starts_with("t_s,theta_rad,omega_rad_per_s,current_A"));
+    let names: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.to_string_lossy().contains(".tmp")),
+        "{names:?}"
+    );
+}
+
+#[test]
+fn negative_initial_condition_parses_as_typed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = quick(dir.path());
+    args.extend([
+        "--ic".into(),
+        "-0.3,0.5".into(),
+        "--current".into(),
+        "square".into(),
+        "--im".into(),
+        "0.17".into(),
+    ]);
+    magpend().args(&args).assert().success();
+    let meta = std::fs::read_to_string(dir.path().join("meta.json")).unwrap();
+    assert!(meta.contains("\"theta0_rad\": -0.3"), "{meta}");
+}
+
+#[test]
+fn params_prints_derived_values() {
+    magpend().arg("params").assert().success().stdout(
+        predicate::str::contains("1.61349e-3")
+            .and(predicate::str::contains("3.20513e-3"))
+            .and(predicate::str::contains("1.67")),
+    );
+}
+
+#[test]
+fn bad_numbers_are_rejected_with_one_line() {
+    fails_with(&["simulate", "--f", "0"], "expected a finite number > 0");
+    fails_with(&["simulate", "--f", "-2"], "expected a finite number > 0");
+    fails_with(&["simulate", "--f", "nan"], "not finite");
+    fails_with(&["simulate", "--im", "inf"], "not finite");
+    fails_with(&["simulate", "--ic", "0.1,nan"], "not finite");
+    fails_with(&["simulate", "--transient", "-5"], "negative");
+    fails_with(&["simulate", "--periods", "-1"], "negative");
+    fails_with(
+        &["simulate", "--duty", "1.2"],
+        "expected a fraction in (0, 1)",
+    );
+    fails_with(
+        &["simulate", "--duty", "0"],
+        "expected a fraction in (0, 1)",
+    );
+    fails_with(&["simulate", "--model", "dipole"], "dipole");
+    fails_with(&["simulate", "--current", "triangle"], "triangle");
+    fails_with(
+        &["simulate", "--dt-max", "0"],
+        "expected a finite number > 0",
+    );
+}
+
+fn with_params(text: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("p.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.path().join("out");
+    fails_with(
+        &[
+            "simulate",
+            "--params",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        needle,
+    );
+    assert!(!out.join("meta.json").exists(), "a failed run left output");
+}
+
+#[test]
+fn bad_parameter_files_are_named() {
+    let paper = include_str!("../assets/params/paper.toml");
+    with_params("J = [1", "malformed parameter file");
+    with_params(
+        &paper.replace("beta = 2.019e-4", "beta = \"x\""),
+        "line 6: `beta = \"x\"",
+    );
+    with_params(&format!("{paper}\nbogus = 1\n"), "bogus");
+    with_params(&paper.replace("J = 6.787e-4", "J = 0.0"), "J = 0");
+    with_params(&paper.replace("b = 1.818e-2", "b = -1.0"), "b = -1");
+    with_params(
+        &paper.replace("beta = 2.019e-4", "beta = -1e-4"),
+        "beta = -0.0001",
+    );
+    let direct: String = paper
+        .lines()
+        .filter(|l| !["k ", "Q ", "r ", "l "].iter().any(|p| l.starts_with(p)))
+        .collect::<Vec<_>>()
+        .join("\n");
+    with_params(
+        &format!("{direct}\nsigma = 1e-3\nepsilon = 0\n"),
+        "epsilon = 0",
+    );
+    with_params(&paper.replace("k = 1425.0", ""), "missing: k");
+    fails_with(
+        &["simulate", "--params", "/nonexistent/p.toml"],
+        "cannot read parameter file",
+    );
+}
+
+#[test]
+fn unwritable_output_directory_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("plain-file");
+    std::fs::write(&file, "x").unwrap();
+    let out = file.join("sub");
+    fails_with(
+        &["simulate", "--out", out.to_str().unwrap()],
+        "cannot create output directory",
+    );
+}
