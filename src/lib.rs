@@ -22,3 +22,6 @@ pub mod io;
 pub mod model;
 pub mod render;
 pub mod trajectory;
+pub mod classify;
+pub mod engine;
+pub mod job;

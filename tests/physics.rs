@@ -79,7 +79,7 @@ fn energy_conserved_without_friction_or_current() {
         let steps = (20.0 / h) as usize;
         let mut worst: f64 = 0.0;
         for _ in 0..steps {
-            x = rk4_step(&x, h, |_, y| rhs::<f64, Charges>(&co, y, 0.0));
+            x = rk4_step(&x, h, &|_, y: &[f64; 2]| rhs::<f64, Charges>(&co, y, 0.0));
             worst = worst.max((energy(&p, x[0], x[1]) - e0).abs());
         }
         worst / e0.abs()
@@ -99,7 +99,7 @@ fn energy_never_increases_with_friction() {
     let mut e = energy(&p, x[0], x[1]);
     let h = 2.5e-4;
     for step in 0..200_000 {
-        x = rk4_step(&x, h, |_, y| rhs::<f64, Fitted>(&co, y, 0.0));
+        x = rk4_step(&x, h, &|_, y: &[f64; 2]| rhs::<f64, Fitted>(&co, y, 0.0));
         let e_new = energy(&p, x[0], x[1]);
         assert!(
             e_new <= e + 1e-13 * e.abs(),

@@ -1,6 +1,8 @@
 //! Value parsers for the command line: each rejects bad input with a message naming the value and
 //! what is accepted.
 
+pub use crate::job::AxisSpec;
+
 /// A finite number.
 pub fn finite(s: &str) -> Result<f64, String> {
     let v: f64 = s
@@ -66,29 +68,6 @@ pub fn ic(s: &str) -> Result<[f64; 2], String> {
         ));
     }
     Ok([finite(parts[0])?, finite(parts[1])?])
-}
-
-/// A grid axis `MIN:MAX:N`: N cells over [MIN, MAX], values at cell centres.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct AxisSpec {
-    /// Lower edge.
-    pub min: f64,
-    /// Upper edge.
-    pub max: f64,
-    /// Number of cells.
-    pub n: usize,
-}
-
-impl AxisSpec {
-    /// The centre of cell `i`: `MIN + (i + ½)(MAX − MIN)/N`.
-    pub fn centre(&self, i: usize) -> f64 {
-        self.min + (i as f64 + 0.5) * (self.max - self.min) / self.n as f64
-    }
-
-    /// All cell centres.
-    pub fn centres(&self) -> Vec<f64> {
-        (0..self.n).map(|i| self.centre(i)).collect()
-    }
 }
 
 /// Parses `MIN:MAX:N` with MIN < MAX and N >= 1.

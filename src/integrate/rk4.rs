@@ -1,8 +1,10 @@
 //! Classic fixed-step fourth-order Runge–Kutta, knowing nothing of the physics.
 //!
-//! The right-hand side is a closure of the stage (start, middle or end of the step) and the state:
+//! The right-hand side is a [`Field`] of the stage (start, middle or end of the step) and the state:
 //! the caller decides what the stage means for its time-dependent terms. This keeps the forcing
-//! phase in the caller's integer step counter instead of a floating-point time.
+//! phase in the caller's integer step counter instead of a floating-point time. Closures are fields
+//! too; hot loops use structs, whose `#[inline(always)]` methods inherit the caller's SIMD target
+//! features (closures would not).
 
 use super::real::Real;
 
@@ -17,23 +19,32 @@ pub enum Stage {
     End,
 }
 
+/// A right-hand side `x' = F(stage, x)`.
+pub trait Field<R, const D: usize> {
+    /// The derivative at `x` at the given stage time.
+    fn eval(&self, stage: Stage, x: &[R; D]) -> [R; D];
+}
+
+impl<R, const D: usize, F: Fn(Stage, &[R; D]) -> [R; D]> Field<R, D> for F {
+    #[inline(always)]
+    fn eval(&self, stage: Stage, x: &[R; D]) -> [R; D] {
+        self(stage, x)
+    }
+}
+
 /// One RK4 step of size `h` for a `D`-dimensional state.
 #[inline(always)]
-pub fn rk4_step<R: Real, const D: usize>(
-    x: &[R; D],
-    h: R,
-    mut rhs: impl FnMut(Stage, &[R; D]) -> [R; D],
-) -> [R; D] {
+pub fn rk4_step<R: Real, const D: usize, F: Field<R, D>>(x: &[R; D], h: R, field: &F) -> [R; D] {
     let half = R::from_f64(0.5) * h;
     let sixth = h / R::from_f64(6.0);
     let two = R::from_f64(2.0);
-    let k1 = rhs(Stage::Start, x);
+    let k1 = field.eval(Stage::Start, x);
     let x2 = axpy(x, half, &k1);
-    let k2 = rhs(Stage::Mid, &x2);
+    let k2 = field.eval(Stage::Mid, &x2);
     let x3 = axpy(x, half, &k2);
-    let k3 = rhs(Stage::Mid, &x3);
+    let k3 = field.eval(Stage::Mid, &x3);
     let x4 = axpy(x, h, &k3);
-    let k4 = rhs(Stage::End, &x4);
+    let k4 = field.eval(Stage::End, &x4);
     let mut out = *x;
     for i in 0..D {
         out[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
@@ -58,7 +69,7 @@ mod tests {
     #[test]
     fn local_error_is_fifth_order() {
         let err = |h: f64| {
-            let x = rk4_step(&[1.0f64], h, |_, x| [-x[0]]);
+            let x = rk4_step(&[1.0f64], h, &|_, x: &[f64; 1]| [-x[0]]);
             (x[0] - (-h).exp()).abs()
         };
         let ratio = err(0.1) / err(0.05);

@@ -5,8 +5,8 @@
 
 use super::friction::stribeck;
 use super::params::Params;
-use super::torque::{charges_per_amp, fitted_per_amp, TorqueModel};
-use crate::integrate::Real;
+use super::torque::{charges_denominator_base, charges_per_amp, fitted_per_amp, TorqueModel};
+use crate::integrate::{Field, Real, Stage};
 
 /// The model's constants in working precision `R`.
 #[derive(Clone, Copy, Debug)]
@@ -64,6 +64,8 @@ pub trait TorqueLaw: Copy + Send + Sync + 'static {
     const MODEL: TorqueModel;
     /// g(θ) = torque per ampere, given θ and its sine and cosine.
     fn per_amp<R: Real>(co: &Coeffs<R>, theta: R, sin: R, cos: R) -> R;
+    /// (g(θ), g'(θ)) for the variational equation.
+    fn per_amp_and_slope<R: Real>(co: &Coeffs<R>, theta: R, sin: R, cos: R) -> (R, R);
 }
 
 /// Model `charges` (eq. 3).
@@ -79,6 +81,15 @@ impl TorqueLaw for Charges {
     fn per_amp<R: Real>(co: &Coeffs<R>, _theta: R, sin: R, cos: R) -> R {
         charges_per_amp(co.sigma, co.eps, sin, cos)
     }
+    #[inline(always)]
+    fn per_amp_and_slope<R: Real>(co: &Coeffs<R>, _theta: R, sin: R, cos: R) -> (R, R) {
+        // g = σ s x^{-3/2}, x = 1 + ε − cos θ, x' = sin θ: g' = σ x^{-5/2} (x cos θ − 3/2 sin²θ).
+        let x = charges_denominator_base(co.eps, sin, cos);
+        let inv = R::from_f64(1.0) / (x * x.sqrt());
+        let g = co.sigma * sin * inv;
+        let slope = co.sigma * inv / x * (x * cos - R::from_f64(1.5) * sin * sin);
+        (g, slope)
+    }
 }
 
 impl TorqueLaw for Fitted {
@@ -86,6 +97,12 @@ impl TorqueLaw for Fitted {
     #[inline(always)]
     fn per_amp<R: Real>(co: &Coeffs<R>, theta: R, _sin: R, _cos: R) -> R {
         fitted_per_amp(co.two_a_over_b, co.inv_b, theta)
+    }
+    #[inline(always)]
+    fn per_amp_and_slope<R: Real>(co: &Coeffs<R>, theta: R, _sin: R, _cos: R) -> (R, R) {
+        let t2 = theta * theta;
+        let e = co.two_a_over_b * (-t2 * co.inv_b).exp();
+        (e * theta, e * (R::from_f64(1.0) - R::from_f64(2.0) * t2 * co.inv_b))
     }
 }
 
@@ -102,6 +119,64 @@ pub fn acceleration<R: Real, L: TorqueLaw>(co: &Coeffs<R>, theta: R, omega: R, i
 #[inline(always)]
 pub fn rhs<R: Real, L: TorqueLaw>(co: &Coeffs<R>, x: &[R; 2], i: R) -> [R; 2] {
     [x[1], acceleration::<R, L>(co, x[0], x[1], i)]
+}
+
+/// The field of one RK4 step: the model with the coil current at the step's three stage times.
+#[derive(Clone, Copy, Debug)]
+pub struct Forced<'a, R, L> {
+    co: &'a Coeffs<R>,
+    current: [R; 3],
+    law: std::marker::PhantomData<L>,
+}
+
+impl<'a, R: Real, L: TorqueLaw> Forced<'a, R, L> {
+    /// The field with currents `[start, middle, end]` of the step.
+    #[inline(always)]
+    pub fn new(co: &'a Coeffs<R>, current: [R; 3]) -> Self {
+        Forced { co, current, law: std::marker::PhantomData }
+    }
+
+    #[inline(always)]
+    fn current(&self, stage: Stage) -> R {
+        match stage {
+            Stage::Start => self.current[0],
+            Stage::Mid => self.current[1],
+            Stage::End => self.current[2],
+        }
+    }
+}
+
+impl<R: Real, L: TorqueLaw> Field<R, 2> for Forced<'_, R, L> {
+    #[inline(always)]
+    fn eval(&self, stage: Stage, x: &[R; 2]) -> [R; 2] {
+        rhs::<R, L>(self.co, x, self.current(stage))
+    }
+}
+
+impl<R: Real, L: TorqueLaw> Field<R, 4> for Forced<'_, R, L> {
+    #[inline(always)]
+    fn eval(&self, stage: Stage, x: &[R; 4]) -> [R; 4] {
+        rhs_with_tangent::<R, L>(self.co, x, self.current(stage))
+    }
+}
+
+/// The field extended by the variational equation: x = (θ, ω, δθ, δω) with
+/// δθ' = δω, δω' = ∂θ'' /∂θ · δθ + ∂θ''/∂ω · δω (for the largest Lyapunov exponent).
+#[inline(always)]
+pub fn rhs_with_tangent<R: Real, L: TorqueLaw>(co: &Coeffs<R>, x: &[R; 4], i: R) -> [R; 4] {
+    let (theta, omega) = (x[0], x[1]);
+    let (sin, cos) = theta.sin_cos();
+    let (g, g_slope) = L::per_amp_and_slope(co, theta, sin, cos);
+    let e = (-(omega * omega) * co.inv_vs).exp();
+    let th = (co.chi * omega).tanh();
+    let level = co.mc + co.ms_minus_mc * e;
+    let friction = level * th;
+    let friction_slope = co.ms_minus_mc * e * (R::from_f64(-2.0) * omega * co.inv_vs) * th
+        + level * co.chi * (R::from_f64(1.0) - th * th);
+    let acc = (i * g - co.beta * omega - co.c * theta - co.gamma * sin - friction) * co.inv_j;
+    let d_theta = (i * g_slope - co.c - co.gamma * cos) * co.inv_j;
+    let d_omega = -(co.beta + friction_slope) * co.inv_j;
+    [omega, acc, x[3], d_theta * x[2] + d_omega * x[3]]
 }
 
 /// Mechanical energy E = ½Jω² + ½Cθ² − γ cos θ (J·s⁰ in N·m), conserved without friction or current.

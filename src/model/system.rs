@@ -1,8 +1,8 @@
 //! One driven pendulum on the integer clock: parameters, torque law, current and N together.
 
 use super::current::Current;
-use super::field::{rhs, Coeffs, TorqueLaw};
-use crate::integrate::{rk4_step, Real, Stage, StepsPerPeriod};
+use super::field::{Coeffs, Forced, TorqueLaw};
+use crate::integrate::{rk4_step, Real, StepsPerPeriod};
 
 /// A pendulum with its forcing, ready to be stepped in precision `R`.
 #[derive(Clone, Copy, Debug)]
@@ -33,15 +33,8 @@ impl<R: Real, L: TorqueLaw> Driven<R, L> {
     /// One RK4 step from step `k` (0 ≤ k < N) of the period.
     #[inline(always)]
     pub fn step(&self, x: &[R; 2], k: u32) -> [R; 2] {
-        let [i0, i1, i2] = self.current.stage_values(k, self.n.get()).map(R::from_f64);
-        rk4_step(x, self.h, |stage, y| {
-            let i = match stage {
-                Stage::Start => i0,
-                Stage::Mid => i1,
-                Stage::End => i2,
-            };
-            rhs::<R, L>(&self.co, y, i)
-        })
+        let field = Forced::<R, L>::new(&self.co, self.current.stage_values(k, self.n.get()).map(R::from_f64));
+        rk4_step(x, self.h, &field)
     }
 
     /// Integrates whole periods from the start of a period; returns the state at the end.

@@ -1,0 +1,314 @@
+//! The CPU engine: instances of one forcing frequency integrated as SIMD lanes
+//! (`Lanes<f64, 8>` or `Lanes<f32, 16>`), lanes refilled as instances finish, groups spread over
+//! cores by rayon. Every instance's arithmetic is independent of its lane, group and thread, so
+//! results are bit-identical whatever the thread count.
+
+use super::{Engine, Progress};
+use crate::classify::lyapunov::{renormalise, INITIAL_TANGENT};
+use crate::classify::{PeriodStats, Window};
+use crate::integrate::{rk4_step, Lanes, Real};
+use crate::job::plan::{OMEGA_BOUND, THETA_BOUND};
+use crate::job::{Job, Plan, Record};
+use crate::model::field::Forced;
+use crate::model::{Coeffs, Current, TorqueLaw};
+use crate::with_torque_law;
+use anyhow::Result;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+/// Floating-point precision of the CPU engine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// Double precision: the reference.
+    F64,
+    /// Single precision: the GPU shaders' twin.
+    F32,
+}
+
+/// The CPU engine with its thread pool.
+pub struct CpuEngine {
+    precision: Precision,
+    pool: rayon::ThreadPool,
+}
+
+impl CpuEngine {
+    /// An engine of `precision` on `threads` threads (`None`: all cores).
+    pub fn new(precision: Precision, threads: Option<usize>) -> Result<Self> {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = threads {
+            b = b.num_threads(t);
+        }
+        Ok(CpuEngine {
+            precision,
+            pool: b.build()?,
+        })
+    }
+}
+
+/// Instances per lane group (refill material for lanes whose instance finished).
+const GROUP_LANES_FACTOR: usize = 32;
+
+impl Engine for CpuEngine {
+    fn describe(&self) -> String {
+        format!(
+            "cpu {:?} ({} threads, {})",
+            self.precision,
+            self.pool.current_num_threads(),
+            simd_level()
+        )
+        .to_lowercase()
+    }
+
+    fn tile_size(&self) -> usize {
+        1 << 16
+    }
+
+    fn run(&self, job: &Job, plan: &Plan, range: Range<usize>, progress: &dyn Progress) -> Result<Vec<Record>> {
+        let lanes = match self.precision {
+            Precision::F64 => 8,
+            Precision::F32 => 16,
+        };
+        // Group by frequency (bit pattern: f > 0 orders numerically), then cut into chunks.
+        let mut by_f: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
+        for i in range.clone() {
+            by_f.entry(job.instances[i].f.to_bits()).or_default().push(i);
+        }
+        let chunk = lanes * GROUP_LANES_FACTOR;
+        let tasks: Vec<(f64, &[usize])> = by_f
+            .iter()
+            .flat_map(|(&bits, idx)| idx.chunks(chunk).map(move |c| (f64::from_bits(bits), c)))
+            .collect();
+        let results: Vec<Vec<(usize, Record)>> = self.pool.install(|| {
+            tasks
+                .par_iter()
+                .map(|&(f, idx)| run_group(self.precision, job, plan, f, idx, progress))
+                .collect()
+        });
+        let mut out = vec![None; range.len()];
+        for (i, r) in results.into_iter().flatten() {
+            out[i - range.start] = Some(r);
+        }
+        Ok(out.into_iter().map(|r| r.expect("every instance ran")).collect())
+    }
+}
+
+/// The SIMD instruction set the kernels are compiled for at run time.
+fn simd_level() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            return "avx512";
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            return "avx2";
+        }
+    }
+    "baseline simd"
+}
+
+/// Per-lane access to a lane vector, in f64.
+pub trait LaneVec: Real {
+    /// Number of lanes.
+    const WIDTH: usize;
+    /// Lane `i` as f64.
+    fn get(&self, i: usize) -> f64;
+    /// Sets lane `i`.
+    fn set(&mut self, i: usize, v: f64);
+    /// Lane-wise minimum.
+    fn min(self, o: Self) -> Self;
+    /// Lane-wise maximum.
+    fn max(self, o: Self) -> Self;
+}
+
+macro_rules! lane_vec {
+    ($t:ty) => {
+        impl<const W: usize> LaneVec for Lanes<$t, W> {
+            const WIDTH: usize = W;
+            #[inline(always)]
+            fn get(&self, i: usize) -> f64 {
+                self.0[i] as f64
+            }
+            #[inline(always)]
+            fn set(&mut self, i: usize, v: f64) {
+                self.0[i] = v as $t;
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                let mut r = self.0;
+                for i in 0..W {
+                    r[i] = if o.0[i] < r[i] { o.0[i] } else { r[i] };
+                }
+                Lanes(r)
+            }
+            #[inline(always)]
+            fn max(self, o: Self) -> Self {
+                let mut r = self.0;
+                for i in 0..W {
+                    r[i] = if o.0[i] > r[i] { o.0[i] } else { r[i] };
+                }
+                Lanes(r)
+            }
+        }
+    };
+}
+lane_vec!(f64);
+lane_vec!(f32);
+
+fn run_group(precision: Precision, job: &Job, plan: &Plan, f: f64, idx: &[usize], progress: &dyn Progress) -> Vec<(usize, Record)> {
+    let args = GroupArgs { job, plan, f, idx, progress };
+    with_torque_law!(job.model, L => match (precision, plan.lyapunov) {
+        (Precision::F64, false) => dispatch::<Lanes<f64, 8>, L, false>(&args),
+        (Precision::F64, true) => dispatch::<Lanes<f64, 8>, L, true>(&args),
+        (Precision::F32, false) => dispatch::<Lanes<f32, 16>, L, false>(&args),
+        (Precision::F32, true) => dispatch::<Lanes<f32, 16>, L, true>(&args),
+    })
+}
+
+struct GroupArgs<'a> {
+    job: &'a Job,
+    plan: &'a Plan,
+    f: f64,
+    idx: &'a [usize],
+    progress: &'a dyn Progress,
+}
+
+fn dispatch<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usize, Record)> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { group_avx512::<V, L, LYAP>(a) };
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { group_avx2::<V, L, LYAP>(a) };
+        }
+    }
+    group::<V, L, LYAP>(a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn group_avx512<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usize, Record)> {
+    group::<V, L, LYAP>(a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn group_avx2<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usize, Record)> {
+    group::<V, L, LYAP>(a)
+}
+
+/// The state of one lane's instance besides its (θ, ω) in the lane vectors.
+struct Slot {
+    instance: usize,
+    periods: u32,
+    window: Window,
+    tangent: [f64; 2],
+}
+
+/// Integrates the instances `a.idx` (all at frequency `a.f`) through the lanes of `V`.
+#[inline(always)]
+fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usize, Record)> {
+    let (job, plan) = (a.job, a.plan);
+    let steps = plan.steps(a.f);
+    let n = steps.get();
+    let h = V::from_f64(steps.step(a.f));
+    let period_s = 1.0 / a.f;
+    let schedule = plan.schedule(a.f);
+    let co = Coeffs::<V>::new(&job.params);
+    // Unit current at the three stages of every step, shared by all lanes.
+    let unit = Current { kind: job.current, amplitude: 1.0, duty: job.duty };
+    let table: Vec<[f64; 3]> = (0..n).map(|k| unit.stage_values(k, n)).collect();
+
+    let w = V::WIDTH;
+    let mut x = [V::from_f64(0.0); 4];
+    let mut amp = V::from_f64(0.0);
+    let mut slots: Vec<Option<Slot>> = (0..w).map(|_| None).collect();
+    let mut next = 0;
+    let mut out = Vec::with_capacity(a.idx.len());
+    let load = |lane: usize, x: &mut [V; 4], amp: &mut V, slots: &mut Vec<Option<Slot>>, next: &mut usize| {
+        if *next < a.idx.len() {
+            let i = a.idx[*next];
+            *next += 1;
+            let inst = job.instances[i];
+            x[0].set(lane, inst.ic[0]);
+            x[1].set(lane, inst.ic[1]);
+            x[2].set(lane, INITIAL_TANGENT[0]);
+            x[3].set(lane, INITIAL_TANGENT[1]);
+            amp.set(lane, inst.amplitude);
+            let window = match slots[lane].take() {
+                Some(mut s) => {
+                    s.window.clear();
+                    s.window
+                }
+                None => Window::new(plan.samples as usize),
+            };
+            slots[lane] = Some(Slot { instance: i, periods: 0, window, tangent: INITIAL_TANGENT });
+        } else {
+            slots[lane] = None;
+            for v in x.iter_mut() {
+                v.set(lane, 0.0);
+            }
+            amp.set(lane, 0.0);
+        }
+    };
+    for lane in 0..w {
+        load(lane, &mut x, &mut amp, &mut slots, &mut next);
+    }
+    let inv_n = V::from_f64(1.0 / n as f64);
+    while slots.iter().any(Option::is_some) {
+        let mut lo = x[0];
+        let mut hi = x[0];
+        let mut sum = V::from_f64(0.0);
+        for row in &table {
+            let i0 = amp * V::from_f64(row[0]);
+            let i1 = amp * V::from_f64(row[1]);
+            let i2 = amp * V::from_f64(row[2]);
+            lo = lo.min(x[0]);
+            hi = hi.max(x[0]);
+            sum += x[0];
+            let field = Forced::<V, L>::new(&co, [i0, i1, i2]);
+            if LYAP {
+                x = rk4_step(&x, h, &field);
+            } else {
+                let y = rk4_step(&[x[0], x[1]], h, &field);
+                x[0] = y[0];
+                x[1] = y[1];
+            }
+        }
+        let mean = sum * inv_n;
+        for lane in 0..w {
+            let Some(slot) = slots[lane].as_mut() else { continue };
+            slot.periods += 1;
+            let state = [x[0].get(lane), x[1].get(lane)];
+            let diverged = !(state[0].abs() <= THETA_BOUND && state[1].abs() <= OMEGA_BOUND);
+            let log_growth = if LYAP {
+                slot.tangent = [x[2].get(lane), x[3].get(lane)];
+                let g = renormalise(&mut slot.tangent);
+                x[2].set(lane, slot.tangent[0]);
+                x[3].set(lane, slot.tangent[1]);
+                g
+            } else {
+                0.0
+            };
+            slot.window.push(
+                state,
+                PeriodStats { min: lo.get(lane), max: hi.get(lane), mean: mean.get(lane), log_growth },
+            );
+            let p = slot.periods;
+            let stop = diverged
+                || p >= schedule.last
+                || (Plan::is_check(&schedule, p) && slot.window.is_full() && slot.window.period(plan.tol).is_some());
+            if stop {
+                let record = slot.window.record(plan.tol, p, period_s, state, diverged, LYAP);
+                out.push((slot.instance, record));
+                a.progress.done(1, p as u64 * n as u64);
+                load(lane, &mut x, &mut amp, &mut slots, &mut next);
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,79 @@
+//! Grid specs turned into instances: the Job.
+
+use crate::model::{CurrentKind, Params, TorqueModel};
+use serde::{Deserialize, Serialize};
+
+/// A grid axis: `n` cells over `[min, max]`, values at cell centres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxisSpec {
+    /// Lower edge.
+    pub min: f64,
+    /// Upper edge.
+    pub max: f64,
+    /// Number of cells.
+    pub n: usize,
+}
+
+impl AxisSpec {
+    /// The centre of cell `i`: `min + (i + ½)(max − min)/n`.
+    pub fn centre(&self, i: usize) -> f64 {
+        self.min + (i as f64 + 0.5) * (self.max - self.min) / self.n as f64
+    }
+
+    /// All cell centres.
+    pub fn centres(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.centre(i)).collect()
+    }
+}
+
+/// One instance: forcing frequency, current amplitude and initial condition.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Instance {
+    /// f, Hz.
+    pub f: f64,
+    /// I_m (or I for dc), A.
+    pub amplitude: f64,
+    /// (θ0, ω0), rad and rad/s.
+    pub ic: [f64; 2],
+}
+
+/// What to run: shared physics and the instances.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    /// The parameter set.
+    pub params: Params,
+    /// Torque model.
+    pub model: TorqueModel,
+    /// Current shape.
+    pub current: CurrentKind,
+    /// Duty of the square current.
+    pub duty: f64,
+    /// The instances.
+    pub instances: Vec<Instance>,
+}
+
+impl Job {
+    /// A (f, I_m) map: instance `row * n_f + col` is at (f[col], I_m[row]), row 0 the lowest I_m.
+    pub fn map(
+        params: Params,
+        model: TorqueModel,
+        current: CurrentKind,
+        duty: f64,
+        f: AxisSpec,
+        im: AxisSpec,
+        ic: [f64; 2],
+    ) -> Self {
+        let (fs, ims) = (f.centres(), im.centres());
+        let instances = ims
+            .iter()
+            .flat_map(|&amplitude| fs.iter().map(move |&f| Instance { f, amplitude, ic }))
+            .collect();
+        Job {
+            params,
+            model,
+            current,
+            duty,
+            instances,
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! Jobs (the instances to run), the Plan (how to run them) and the per-instance Record.
+
+pub mod grid;
+pub mod plan;
+pub mod record;
+
+pub use grid::{AxisSpec, Instance, Job};
+pub use plan::{Plan, Schedule, Transient};
+pub use record::Record;
