@@ -1,9 +1,12 @@
 //! The command line: one module per subcommand, each a clap `Args` struct with a `run`.
 
 pub mod common;
+pub mod convert;
+pub mod hb;
 pub mod params_cmd;
 pub mod parse;
 pub mod simulate;
+pub mod statics;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -22,6 +25,14 @@ pub struct Cli {
 enum Command {
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
+    /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
+    /// CSV tables, torque.png, equilibria.png, eigenvalues.png, potential.png, meta.json.
+    Statics(statics::StaticsCmd),
+    /// Harmonic balance (eqs. 18–21, 122–127) vs I_m, with a Galerkin check and, with --simulate,
+    /// simulated amplitudes: hb.csv, hb.png, meta.json.
+    Hb(hb::HbCmd),
+    /// Convert between the models' constants, (a, b) <-> (sigma, epsilon), and to (r, Q) (eq. 8).
+    Convert(convert::ConvertCmd),
     /// Print the parameter set in use with the derived σ, ε and natural frequency.
     Params(params_cmd::ParamsCmd),
 }
@@ -32,6 +43,9 @@ impl Cli {
         match self.command {
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
+            Command::Statics(c) => c.run(),
+            Command::Hb(c) => c.run(),
+            Command::Convert(c) => c.run(),
         }
     }
 }

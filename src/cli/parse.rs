@@ -111,6 +111,48 @@ pub fn axis(s: &str) -> Result<AxisSpec, String> {
     Ok(AxisSpec { min, max, n })
 }
 
+/// A sampled range `MIN:MAX:N`: N points from MIN to MAX, both ends included (N >= 2).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct PointRange {
+    /// First point.
+    pub min: f64,
+    /// Last point.
+    pub max: f64,
+    /// Number of points, ends included.
+    pub n: usize,
+}
+
+impl PointRange {
+    /// The points `MIN + k (MAX − MIN)/(N − 1)`, k = 0..N.
+    pub fn points(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|k| self.min + (self.max - self.min) * k as f64 / (self.n - 1) as f64)
+            .collect()
+    }
+}
+
+/// Parses `MIN:MAX:N` with MIN < MAX and N >= 2 points, ends included.
+pub fn point_range(s: &str) -> Result<PointRange, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "'{s}' is not MIN:MAX:N (N points, ends included, e.g. -1:2:301)"
+        ));
+    }
+    let (min, max) = (finite(parts[0])?, finite(parts[1])?);
+    let n: usize = parts[2]
+        .trim()
+        .parse()
+        .map_err(|_| format!("N = '{}' in '{s}' is not a whole number >= 2", parts[2]))?;
+    if n < 2 {
+        return Err(format!("N = {n} in '{s}': expected at least 2 points"));
+    }
+    if min >= max {
+        return Err(format!("MIN = {min} is not below MAX = {max} in '{s}'"));
+    }
+    Ok(PointRange { min, max, n })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -128,5 +170,8 @@ mod tests {
         assert_eq!(a.centre(0), 0.125);
         assert!(axis("1:1:4").is_err());
         assert!(axis("0:1:0").is_err());
+        let r = point_range("-1:2:301").unwrap().points();
+        assert_eq!((r.len(), r[0], r[300], r[100]), (301, -1.0, 2.0, 0.0));
+        assert!(point_range("0:1:1").is_err());
     }
 }
