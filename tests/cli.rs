@@ -185,3 +185,41 @@ fn unwritable_output_directory_is_an_error() {
         "cannot create output directory",
     );
 }
+
+#[test]
+fn statics_hb_convert_write_outputs_and_reject_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let st = dir.path().join("st");
+    magpend()
+        .args(["statics", "--i-range", "-0.5:1:31", "--out"])
+        .arg(&st)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("I* = 8.481781e-3 A"));
+    for f in [
+        "equilibria.png",
+        "eigenvalues.png",
+        "potential.png",
+        "torque.png",
+        "meta.json",
+        "equilibria_charges.csv",
+        "barriers.csv",
+    ] {
+        assert!(st.join(f).is_file(), "{f}");
+    }
+    let hb = dir.path().join("hb");
+    magpend()
+        .args(["hb", "--im-range", "0.1:0.5:5", "--out"])
+        .arg(&hb)
+        .assert()
+        .success();
+    assert!(hb.join("hb.csv").is_file() && hb.join("hb.png").is_file());
+    magpend()
+        .args(["convert"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("r = 1.000000e-1 m"));
+    fails_with(&["statics", "--i-range", "0:1:1"], "at least 2 points");
+    fails_with(&["hb", "--current", "dc"], "expected sine or square");
+    fails_with(&["convert", "--a", "0.1"], "--a and --b go together");
+}

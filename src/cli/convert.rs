@@ -13,16 +13,16 @@ pub struct ConvertCmd {
     #[command(flatten)]
     params: ParamArgs,
     /// Fitted-torque amplitude a, N·m (with --b): convert (a, b) to (σ, ε).
-    #[arg(long, value_name = "NM", requires = "b", value_parser = parse::finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "NM", value_parser = parse::finite, allow_negative_numbers = true)]
     a: Option<f64>,
     /// Fitted-torque width b, rad (with --a).
-    #[arg(long, value_name = "RAD", requires = "a", value_parser = parse::positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "RAD", value_parser = parse::positive, allow_negative_numbers = true)]
     b: Option<f64>,
     /// σ of eq. (3), N·m/A (with --epsilon): convert (σ, ε) to (a, b).
-    #[arg(long, value_name = "NM_PER_A", requires = "epsilon", conflicts_with = "a", value_parser = parse::finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "NM_PER_A", value_parser = parse::finite, allow_negative_numbers = true)]
     sigma: Option<f64>,
     /// ε of eq. (3), dimensionless (with --sigma).
-    #[arg(long, value_name = "EPS", requires = "sigma", value_parser = parse::positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "EPS", value_parser = parse::positive, allow_negative_numbers = true)]
     epsilon: Option<f64>,
     /// Pendulum length ℓ, m, for (r, Q); default: the parameter set's (Table 1: 1.2 m).
     #[arg(long, value_name = "M", value_parser = parse::positive, allow_negative_numbers = true)]
@@ -58,11 +58,13 @@ impl ConvertCmd {
         }
         let fitted_in = match (self.a, self.b) {
             (Some(a), Some(b)) => Some(Fitted { a, b }),
-            _ => None,
+            (None, None) => None,
+            _ => bail!("--a and --b go together: give both a (N·m) and b (rad)"),
         };
         let charges_in = match (self.sigma, self.epsilon) {
             (Some(sigma), Some(epsilon)) => Some(Charges { sigma, epsilon }),
-            _ => None,
+            (None, None) => None,
+            _ => bail!("--sigma and --epsilon go together: give both sigma (N·m/A) and epsilon"),
         };
         let (fitted_in, charges_in) = match (fitted_in, charges_in) {
             (None, None) => (

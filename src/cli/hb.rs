@@ -141,7 +141,7 @@ impl HbCmd {
                             .iter()
                             .filter(|s| s.theta0 > 1e-6)
                             .max_by(|x, y| x.theta0.total_cmp(&y.theta0));
-                        let sym = g.iter().filter(|s| s.theta0.abs() <= 1e-6).next_back();
+                        let sym = g.iter().rfind(|s| s.theta0.abs() <= 1e-6);
                         let nan = HbSolution {
                             theta_m: f64::NAN,
                             theta0: f64::NAN,

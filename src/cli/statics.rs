@@ -211,7 +211,7 @@ impl StaticsCmd {
             let lower = |e: &[Equilibrium]| e.iter().rev().find(|q| q.theta < 0.0).copied();
             let m = model.name();
             let stable_label = format!("{m}: stable");
-            let unstable_label = format!("{m}: unstable");
+            let unstable_label = format!("{m}: unstable (dashed)");
             eq_fig = eq_fig
                 .with(
                     branch(&centre, true),
@@ -254,7 +254,7 @@ impl StaticsCmd {
                     .collect::<Vec<_>>()
             };
             let c_label = format!("{m}: θ = 0 (I* = {:.2} mA)", i_star * 1e3);
-            let s_label = format!("{m}: side equilibria");
+            let s_label = format!("{m}: side equilibria (dashed)");
             ev_fig = ev_fig
                 .with(re(&centre), Mark::Line(2), colour, Some(&c_label))
                 .with(re(&upper), Mark::Dashed(3), colour, Some(&s_label));
@@ -282,7 +282,7 @@ impl StaticsCmd {
                 header.push(format!("U_{}_I{}A_Nm", model.name(), i));
                 let (sym, mark) = match model {
                     TorqueModel::Charges => ("U1", Mark::Line(2)),
-                    TorqueModel::Fitted => ("U2", Mark::Dashed(2)),
+                    TorqueModel::Fitted => ("U2 (dashed)", Mark::Dashed(2)),
                 };
                 let label = format!("{sym}, I = {i} A");
                 let pts = thetas.iter().copied().zip(u.iter().copied()).collect();
