@@ -25,3 +25,4 @@ pub mod trajectory;
 pub mod classify;
 pub mod engine;
 pub mod job;
+pub mod products;

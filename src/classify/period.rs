@@ -29,8 +29,8 @@ impl Default for Tolerance {
 /// The smallest p in 1..=10 such that every sampled x_n and x_{n+p} agree within `tol`
 /// (θ and ω separately); `None` when no such p exists or there are fewer than `2p` samples for it.
 ///
-/// `samples` are chronological. Every pair in the window is checked, so a slow drift (a transient)
-/// that stays within tolerance between neighbours but not across the window is not periodic.
+/// `samples` are chronological. The test is pair by pair at lag p, so a drift slower than the
+/// tolerance per period passes it: such an orbit is converging onto the cycle it is labelled with.
 pub fn detect_period(samples: &[[f64; 2]], tol: Tolerance) -> Option<u8> {
     (1..=MAX_PERIOD).find_map(|p| {
         if samples.len() < 2 * p {

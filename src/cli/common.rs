@@ -1,8 +1,14 @@
-//! Arguments shared by the commands that integrate: parameter set, model, current, step size.
+//! Arguments shared by the commands that integrate: parameter set, model, current, step size,
+//! plan and engine.
 
 use super::parse;
 use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
+use crate::classify::Tolerance;
+use crate::engine::cpu::Precision;
+use crate::engine::select::{self, Backend, EngineChoice};
+use crate::engine::Engine;
 use crate::integrate::StepsPerPeriod;
+use crate::job::plan::{self, Plan, Transient};
 use crate::model::{Current, CurrentKind, Params, TorqueModel};
 use anyhow::Result;
 use clap::Args;
@@ -60,5 +66,113 @@ impl DynamicsArgs {
     /// Steps per period at forcing frequency `f` (Hz).
     pub fn steps(&self, f: f64) -> StepsPerPeriod {
         StepsPerPeriod::for_frequency(f, self.dt_max, self.min_steps)
+    }
+}
+
+/// How every instance is integrated and classified (the Plan).
+#[derive(Args, Debug, Clone)]
+pub struct PlanArgs {
+    /// Adaptive transient: least number of periods before the first period test.
+    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MIN_PERIODS, value_parser = parse::count, allow_negative_numbers = true)]
+    pub min_periods: u32,
+    /// Adaptive transient: most periods (also bounded by --max-time).
+    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MAX_PERIODS, value_parser = parse::count, allow_negative_numbers = true)]
+    pub max_periods: u32,
+    /// Adaptive transient: most simulated time per instance, seconds (periodic orbits here contract
+    /// at 0.15–0.25 1/s: settling to 1e-4 rad takes some 60–100 s whatever f is).
+    #[arg(long, value_name = "SECONDS", default_value_t = plan::DEFAULT_MAX_TIME, value_parser = parse::positive, allow_negative_numbers = true)]
+    pub max_time: f64,
+    /// Adaptive transient: periods between period tests.
+    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_CHECK_EVERY, value_parser = parse::count, allow_negative_numbers = true)]
+    pub check_every: u32,
+    /// Fixed transient of this many periods instead of the adaptive one (then --samples periods are sampled).
+    #[arg(long, value_name = "PERIODS", value_parser = parse::periods, allow_negative_numbers = true)]
+    pub transient: Option<u64>,
+    /// Stroboscopic samples S in the window that is classified (also the window of mean θ, θm, λ).
+    #[arg(long, value_name = "S", default_value_t = plan::DEFAULT_SAMPLES, value_parser = parse::count, allow_negative_numbers = true)]
+    pub samples: u32,
+    /// Period test tolerance on θ, rad.
+    #[arg(long, value_name = "RAD", default_value_t = 1e-4, value_parser = parse::positive, allow_negative_numbers = true)]
+    pub tol_theta: f64,
+    /// Period test tolerance on ω, rad/s.
+    #[arg(long, value_name = "RAD_PER_S", default_value_t = 1e-3, value_parser = parse::positive, allow_negative_numbers = true)]
+    pub tol_omega: f64,
+    /// Also compute the largest Lyapunov exponent (1/s) of every instance.
+    #[arg(long)]
+    pub lyapunov: bool,
+}
+
+impl PlanArgs {
+    /// The Plan, with the step settings of `dynamics`.
+    pub fn plan(&self, dynamics: &DynamicsArgs) -> Result<Plan> {
+        if self.samples < 2 * crate::classify::MAX_PERIOD as u32 {
+            anyhow::bail!(
+                "--samples {} is too few: expected at least {} to test periods up to {}",
+                self.samples,
+                2 * crate::classify::MAX_PERIOD,
+                crate::classify::MAX_PERIOD
+            );
+        }
+        let transient = match self.transient {
+            Some(p) => Transient::Fixed {
+                periods: u32::try_from(p).map_err(|_| anyhow::anyhow!("--transient {p} is too large: expected at most {}", u32::MAX))?,
+            },
+            None => {
+                if self.max_periods < self.min_periods {
+                    anyhow::bail!(
+                        "--max-periods {} is below --min-periods {}: expected max >= min",
+                        self.max_periods,
+                        self.min_periods
+                    );
+                }
+                Transient::Adaptive {
+                    min_periods: self.min_periods,
+                    max_periods: self.max_periods,
+                    max_time: self.max_time,
+                    check_every: self.check_every,
+                }
+            }
+        };
+        Ok(Plan {
+            dt_max: dynamics.dt_max,
+            min_steps: dynamics.min_steps,
+            transient,
+            samples: self.samples,
+            tol: Tolerance { theta: self.tol_theta, omega: self.tol_omega },
+            lyapunov: self.lyapunov,
+        })
+    }
+}
+
+/// Which engine computes, and how.
+#[derive(Args, Debug, Clone)]
+pub struct EngineArgs {
+    /// Compute backend.
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// CPU engine precision: f64 (reference) or f32 (the GPU's twin).
+    #[arg(long, value_enum, default_value_t = Precision::F64)]
+    pub precision: Precision,
+    /// CPU threads (default: all cores).
+    #[arg(long, value_name = "N", value_parser = parse::count)]
+    pub threads: Option<u32>,
+    /// Print nothing on stderr (no progress bar).
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl EngineArgs {
+    /// Builds the engine.
+    pub fn engine(&self) -> Result<Box<dyn Engine>> {
+        select::build(&self.choice())
+    }
+
+    /// The choice these flags make.
+    pub fn choice(&self) -> EngineChoice {
+        EngineChoice {
+            backend: self.backend,
+            precision: self.precision,
+            threads: self.threads.map(|t| t as usize),
+        }
     }
 }

@@ -1,10 +1,12 @@
 //! The command line: one module per subcommand, each a clap `Args` struct with a `run`.
 
 pub mod common;
+pub mod map;
 pub mod convert;
 pub mod hb;
 pub mod params_cmd;
 pub mod parse;
+pub mod progress;
 pub mod simulate;
 pub mod statics;
 
@@ -23,6 +25,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// The (f, I_m) periodicity map (Figs 16, 17): label.npy, map.png, figure.png, meta.json, ...
+    Map(map::MapCmd),
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
@@ -41,6 +45,7 @@ impl Cli {
     /// Runs the chosen subcommand.
     pub fn run(self) -> Result<()> {
         match self.command {
+            Command::Map(c) => c.run(),
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),

@@ -1,3 +1,5 @@
-//! Figures: annotated x–y plots (and, later, map images in the paper's palette).
+//! Figures: annotated x–y plots, map images in the paper's palette, continuous maps.
 
+pub mod map_image;
+pub mod palette;
 pub mod plot;

@@ -1,0 +1,3 @@
+//! Products assembled from records: maps (and, later, basins and sweeps), with their outputs.
+
+pub mod map;

@@ -1,0 +1,176 @@
+//! Map images: the raw image (one pixel per cell) and the annotated figure (axes, ticks, units,
+//! title, legend or colour bar), lowest row at the bottom like the paper's figures.
+
+use super::palette::{viridis, Rgb};
+use super::plot::{encode_png, ensure_font, FONT};
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A grid of colours, row 0 at the bottom (shape rows × cols).
+#[derive(Clone, Debug)]
+pub struct ColorGrid {
+    /// Number of rows (y cells).
+    pub rows: usize,
+    /// Number of columns (x cells).
+    pub cols: usize,
+    /// Row-major colours, row 0 = lowest y.
+    pub cells: Vec<Rgb>,
+}
+
+impl ColorGrid {
+    /// Colours a row-major array of values.
+    pub fn from_values<T: Copy>(rows: usize, cols: usize, values: &[T], color: impl Fn(T) -> Rgb) -> Self {
+        ColorGrid {
+            rows,
+            cols,
+            cells: values.iter().map(|&v| color(v)).collect(),
+        }
+    }
+
+    /// Raw RGB pixels, one per cell, top row of the image = highest y.
+    pub fn raw_rgb(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.rows * self.cols * 3);
+        for r in (0..self.rows).rev() {
+            for c in 0..self.cols {
+                out.extend_from_slice(&self.cells[r * self.cols + c]);
+            }
+        }
+        out
+    }
+}
+
+/// Writes the raw image (one pixel per cell) as PNG.
+pub fn write_raw(path: &Path, grid: &ColorGrid) -> Result<()> {
+    let png = encode_png(&grid.raw_rgb(), (grid.cols as u32, grid.rows as u32))?;
+    crate::io::atomic::write_atomic(path, &png)
+}
+
+/// What explains the colours beside the map.
+#[derive(Clone, Debug)]
+pub enum Key {
+    /// Discrete entries: colour swatch and text.
+    Legend(Vec<(Rgb, String)>),
+    /// A colour bar of viridis from `min` to `max` with a label (unit included).
+    ColorBar {
+        /// Value at the bottom.
+        min: f64,
+        /// Value at the top.
+        max: f64,
+        /// Label of the bar.
+        label: String,
+    },
+}
+
+/// An annotated map figure.
+#[derive(Clone, Debug)]
+pub struct MapFigure {
+    /// Title.
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// x extent of the grid (cell edges).
+    pub x_range: (f64, f64),
+    /// y extent of the grid (cell edges).
+    pub y_range: (f64, f64),
+    /// The legend or colour bar.
+    pub key: Key,
+}
+
+const SIZE: (u32, u32) = (1100, 800);
+
+/// Renders the figure to PNG bytes.
+pub fn render(fig: &MapFigure, grid: &ColorGrid) -> Result<Vec<u8>> {
+    ensure_font();
+    let (w, h) = SIZE;
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let err = |e: String| anyhow!("drawing failed: {e}");
+    let (px, py) = {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let (main, side) = root.split_horizontally(w - 230);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&fig.title, (FONT, 22))
+            .margin(14)
+            .x_label_area_size(55)
+            .y_label_area_size(75)
+            .build_cartesian_2d(fig.x_range.0..fig.x_range.1, fig.y_range.0..fig.y_range.1)
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(&fig.x_label)
+            .y_desc(&fig.y_label)
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 19))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        draw_key(&side, &fig.key).map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))?;
+        chart.plotting_area().get_pixel_range()
+    };
+    // Blit the grid into the plotting area (nearest cell per pixel, row 0 at the bottom).
+    let (x0, x1, y0, y1) = (px.start.max(0), px.end.min(w as i32), py.start.max(0), py.end.min(h as i32));
+    let (pw, ph) = ((x1 - x0).max(1) as usize, (y1 - y0).max(1) as usize);
+    for yy in y0..y1 {
+        let from_top = (yy - y0) as usize;
+        let row = grid.rows - 1 - (from_top * grid.rows / ph).min(grid.rows - 1);
+        for xx in x0..x1 {
+            let col = ((xx - x0) as usize * grid.cols / pw).min(grid.cols - 1);
+            let c = grid.cells[row * grid.cols + col];
+            let o = ((yy as u32 * w + xx as u32) * 3) as usize;
+            buf[o..o + 3].copy_from_slice(&c);
+        }
+    }
+    encode_png(&buf, SIZE)
+}
+
+fn draw_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    key: &Key,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let text = (FONT, 17).into_font();
+    match key {
+        Key::Legend(entries) => {
+            for (i, (c, label)) in entries.iter().enumerate() {
+                let y = 70 + 34 * i as i32;
+                let color = RGBColor(c[0], c[1], c[2]);
+                area.draw(&Rectangle::new([(10, y), (34, y + 22)], color.filled()))?;
+                area.draw(&Rectangle::new([(10, y), (34, y + 22)], BLACK))?;
+                area.draw(&Text::new(label.clone(), (44, y + 3), text.clone()))?;
+            }
+        }
+        Key::ColorBar { min, max, label } => {
+            let (top, bottom) = (70, 650);
+            for y in top..bottom {
+                let t = (bottom - y) as f64 / (bottom - top) as f64;
+                let c = viridis(t);
+                area.draw(&PathElement::new(vec![(20, y), (50, y)], RGBColor(c[0], c[1], c[2])))?;
+            }
+            area.draw(&Rectangle::new([(20, top), (50, bottom)], BLACK))?;
+            for i in 0..=5 {
+                let t = i as f64 / 5.0;
+                let y = bottom - ((bottom - top) as f64 * t) as i32;
+                let v = min + t * (max - min);
+                area.draw(&PathElement::new(vec![(50, y), (56, y)], BLACK))?;
+                area.draw(&Text::new(format_tick(v), (60, y - 8), text.clone()))?;
+            }
+            area.draw(&Text::new(label.clone(), (10, top - 40), text))?;
+        }
+    }
+    Ok(())
+}
+
+fn format_tick(v: f64) -> String {
+    if v != 0.0 && (v.abs() < 1e-2 || v.abs() >= 1e4) {
+        format!("{v:.2e}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// Renders and writes the figure atomically.
+pub fn write_figure(path: &Path, fig: &MapFigure, grid: &ColorGrid) -> Result<()> {
+    crate::io::atomic::write_atomic(path, &render(fig, grid)?)
+}
