@@ -8,7 +8,14 @@ fn main() -> ExitCode {
             // One line: clap's first line names the value and what was expected.
             let text = e.to_string();
             let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("Error: {}", first.trim_start_matches("error: "));
+            let first = first.trim_start_matches("error: ");
+            // clap lists the accepted values on a later line; keep them on this one.
+            match e.get(clap::error::ContextKind::ValidValue) {
+                Some(clap::error::ContextValue::Strings(valid)) => {
+                    eprintln!("Error: {first}: expected one of {}", valid.join(", "))
+                }
+                _ => eprintln!("Error: {first}"),
+            }
             return ExitCode::from(2);
         }
         Err(e) => {
