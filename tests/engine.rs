@@ -71,12 +71,14 @@ fn sec3_1_fig7_fitted_is_chaotic_with_persistent_positive_lyapunov() {
 }
 
 /// Fig 7 with model charges: the paper's chaos is a long transient. From (0.1, 0) the orbit looks
-/// chaotic for some 1800 periods (≈ 1650 s), then settles on period 7 with λ < 0.
+/// chaotic for some 1850 periods (≈ 1680 s), then settles on a one-sided period-1 orbit
+/// (mean θ ±0.187 rad; which side is decided by round-off during the transient) with λ < 0.
 #[test]
-fn sec3_1_fig7_charges_chaos_is_a_long_transient_ending_in_period_7() {
+fn sec3_1_fig7_charges_chaos_is_a_long_transient_ending_in_period_1() {
     let r = run(&job(TorqueModel::Charges, CurrentKind::Sine, 1.1, 0.55, &[[0.1, 0.0]]), &long_plan(3000, true), 1)[0];
-    assert_eq!(r.label, 7, "{r:?}");
+    assert_eq!(r.label, 1, "{r:?}");
     assert!(r.periods > 1500 && r.periods < 2500, "{r:?}");
+    assert!((r.mean_theta.abs() - 0.187).abs() < 0.005, "{r:?}");
     assert!(r.lyapunov < 0.0, "{r:?}");
     // The default plan (300 s of simulated time) stops inside the transient and calls it chaotic.
     let short = run(&job(TorqueModel::Charges, CurrentKind::Sine, 1.1, 0.55, &[[0.1, 0.0]]), &Plan::default(), 1)[0];
@@ -84,13 +86,13 @@ fn sec3_1_fig7_charges_chaos_is_a_long_transient_ending_in_period_7() {
 }
 
 /// Section 4.1, Fig 20b: square current, f = 3.2 Hz, I_m = 0.17 A, from (−0.3, 0.5) and (0.3, −0.5):
-/// two one-sided orbits with mean θ of opposite signs. We find period 4 with mean θ ∓0.198 rad
+/// two one-sided orbits with mean θ of opposite signs. We find period 1 with mean θ ∓0.198 rad
 /// (the paper reads ±0.235 off its figure), mirror images of each other as θ → −θ demands.
 #[test]
 fn sec4_1_fig20b_square_one_sided_orbits_are_mirror_images() {
     let j = job(TorqueModel::Charges, CurrentKind::Square, 3.2, 0.17, &[[-0.3, 0.5], [0.3, -0.5]]);
     let r = run(&j, &Plan::default(), 2);
-    assert_eq!((r[0].label, r[1].label), (4, 4), "{r:?}");
+    assert_eq!((r[0].label, r[1].label), (1, 1), "{r:?}");
     assert!(r[0].mean_theta < -0.15 && r[1].mean_theta > 0.15, "{r:?}");
     assert!((r[0].mean_theta + r[1].mean_theta).abs() < 1e-3, "{r:?}");
     assert!((r[0].mean_theta + 0.198).abs() < 0.005, "{r:?}");

@@ -5,5 +5,5 @@ pub mod lyapunov;
 pub mod period;
 pub mod window;
 
-pub use period::{detect_period, Tolerance, CHAOTIC, DIVERGED, MAX_PERIOD};
+pub use period::{detect_period, settled_period, Tolerance, CHAOTIC, DIVERGED, MAX_PERIOD};
 pub use window::{PeriodStats, Window};

@@ -1,7 +1,7 @@
 //! The sliding window of the last S periods of one instance: stroboscopic samples, per-period θ
 //! extremes and sums, and Lyapunov growth logs; it turns them into the per-instance record.
 
-use super::period::{canonical_point, detect_period, Tolerance, CHAOTIC, DIVERGED};
+use super::period::{canonical_point, detect_period, settled_period, Tolerance, CHAOTIC, DIVERGED};
 use crate::job::Record;
 
 /// Per-period statistics of θ over the steps of one period.
@@ -73,9 +73,9 @@ impl Window {
         (0..self.len).map(|i| self.samples[(start + i) % self.capacity]).collect()
     }
 
-    /// The period of the samples in the window, if any.
-    pub fn period(&self, tol: Tolerance) -> Option<u8> {
-        detect_period(&self.chronological(), tol)
+    /// The period the orbit in the window has settled on, if any (the adaptive stop test).
+    pub fn settled(&self, tol: Tolerance) -> Option<u8> {
+        settled_period(&self.chronological(), tol)
     }
 
     /// The record of an instance that ended here after `periods` periods of length `period_s`

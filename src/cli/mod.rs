@@ -7,6 +7,7 @@ pub mod hb;
 pub mod params_cmd;
 pub mod parse;
 pub mod progress;
+pub mod signal;
 pub mod simulate;
 pub mod statics;
 

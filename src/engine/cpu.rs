@@ -301,7 +301,7 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
             let p = slot.periods;
             let stop = diverged
                 || p >= schedule.last
-                || (Plan::is_check(&schedule, p) && slot.window.is_full() && slot.window.period(plan.tol).is_some());
+                || (Plan::is_check(&schedule, p) && slot.window.is_full() && slot.window.settled(plan.tol).is_some());
             if stop {
                 let record = slot.window.record(plan.tol, p, period_s, state, diverged, LYAP);
                 out.push((slot.instance, record));

@@ -3,6 +3,7 @@
 
 pub mod cpu;
 pub mod select;
+pub mod tiled;
 
 use crate::job::{Job, Plan, Record};
 use anyhow::Result;

@@ -1,0 +1,245 @@
+//! The run directory of a tiled job: `manifest.json` (what is computed: product spec, plan, engine,
+//! tiling, shard) and `tiles/tile-NNNNNN.rec`, one checksummed file of records per finished tile,
+//! each written atomically. A run finds the tiles already there and skips them; a file that fails its
+//! checksum is reported and recomputed, never used.
+
+use super::atomic::write_atomic;
+use crate::job::tiles::{Shard, Tiling};
+use crate::job::Record;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// What a run directory holds; two runs are the same job when their `identity` is equal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The magpend version that wrote it.
+    pub magpend_version: String,
+    /// Everything that decides the records: `kind` (e.g. "map"), `spec`, `plan`, `engine`, `tiling`.
+    pub identity: Value,
+    /// The tiling (also inside `identity`), typed.
+    pub tiling: Tiling,
+    /// The shard this directory computes.
+    pub shard: Shard,
+}
+
+impl Manifest {
+    /// A manifest for a product of `kind` with its `spec`, `plan` and `engine` identity.
+    pub fn new(kind: &str, spec: Value, plan: Value, engine: Value, tiling: Tiling, shard: Shard) -> Self {
+        Manifest {
+            magpend_version: env!("CARGO_PKG_VERSION").to_string(),
+            identity: serde_json::json!({"kind": kind, "spec": spec, "plan": plan, "engine": engine, "tiling": tiling}),
+            tiling,
+            shard,
+        }
+    }
+
+    /// The product kind.
+    pub fn kind(&self) -> &str {
+        self.identity["kind"].as_str().unwrap_or("")
+    }
+}
+
+/// The first setting in which `a` and `b` differ, as `path: a vs b`.
+pub fn first_difference(a: &Value, b: &Value, path: &str) -> Option<String> {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            keys.into_iter().find_map(|k| {
+                let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                first_difference(x.get(k).unwrap_or(&Value::Null), y.get(k).unwrap_or(&Value::Null), &p)
+            })
+        }
+        _ if a == b => None,
+        _ => Some(format!("{path}: {a} vs {b}")),
+    }
+}
+
+const MAGIC: &[u8; 8] = b"MPTILE01";
+const RECORD_BYTES: usize = 1 + 4 + 7 * 8;
+const HEADER_BYTES: usize = 8 + 3 * 8;
+
+/// FNV-1a, 64 bits.
+fn checksum(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+fn encode(tile: usize, records: &[Record]) -> Vec<u8> {
+    let mut payload = Vec::with_capacity(records.len() * RECORD_BYTES);
+    for r in records {
+        payload.push(r.label as u8);
+        payload.extend_from_slice(&r.periods.to_le_bytes());
+        for v in [r.mean_theta, r.amplitude, r.lyapunov, r.final_state[0], r.final_state[1], r.poincare[0], r.poincare[1]] {
+            payload.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let mut out = Vec::with_capacity(HEADER_BYTES + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&(tile as u64).to_le_bytes());
+    out.extend_from_slice(&(records.len() as u64).to_le_bytes());
+    out.extend_from_slice(&checksum(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    out
+}
+
+/// Decodes a tile file; `Err` names what is wrong with it.
+fn decode(bytes: &[u8], tile: usize, count: usize) -> Result<Vec<Record>, String> {
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().expect("8 bytes"));
+    if bytes.len() < HEADER_BYTES || &bytes[..8] != MAGIC {
+        return Err("not a magpend tile file".into());
+    }
+    if u64_at(8) != tile as u64 || u64_at(16) != count as u64 {
+        return Err(format!("holds tile {} with {} records, expected tile {tile} with {count}", u64_at(8), u64_at(16)));
+    }
+    let payload = &bytes[HEADER_BYTES..];
+    if payload.len() != count * RECORD_BYTES {
+        return Err(format!("truncated: {} payload bytes, expected {}", payload.len(), count * RECORD_BYTES));
+    }
+    if checksum(payload) != u64_at(24) {
+        return Err("checksum mismatch".into());
+    }
+    Ok(payload
+        .chunks_exact(RECORD_BYTES)
+        .map(|c| {
+            let f = |i: usize| f64::from_le_bytes(c[5 + 8 * i..13 + 8 * i].try_into().expect("8 bytes"));
+            Record {
+                label: c[0] as i8,
+                periods: u32::from_le_bytes(c[1..5].try_into().expect("4 bytes")),
+                mean_theta: f(0),
+                amplitude: f(1),
+                lyapunov: f(2),
+                final_state: [f(3), f(4)],
+                poincare: [f(5), f(6)],
+            }
+        })
+        .collect())
+}
+
+/// An open run directory.
+#[derive(Debug)]
+pub struct RunDir {
+    dir: PathBuf,
+    /// Its manifest.
+    pub manifest: Manifest,
+}
+
+const MANIFEST: &str = "manifest.json";
+
+impl RunDir {
+    /// Opens `dir` for `manifest`: a directory with no manifest starts a new run (unless `resume` is
+    /// required); one with a manifest continues it if the job is the same, and is refused, naming the
+    /// first differing setting, if not.
+    pub fn open(dir: &Path, manifest: Manifest, resume: bool) -> Result<Self> {
+        let path = dir.join(MANIFEST);
+        if path.exists() {
+            let old = Self::read_manifest(dir)?;
+            if let Some(diff) = first_difference(&old.identity, &manifest.identity, "") {
+                bail!(
+                    "{} holds a different run ({diff}, there vs here): use another --out or delete it",
+                    dir.display()
+                );
+            }
+            if old.shard != manifest.shard {
+                bail!(
+                    "{} holds shard {}/{}, not {}/{}: use another --out",
+                    dir.display(),
+                    old.shard.index,
+                    old.shard.count,
+                    manifest.shard.index,
+                    manifest.shard.count
+                );
+            }
+        } else {
+            if resume {
+                bail!("--resume: {} holds no run to resume (no {MANIFEST})", dir.display());
+            }
+            std::fs::create_dir_all(dir.join("tiles")).with_context(|| format!("cannot create {}/tiles", dir.display()))?;
+            write_atomic(&path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
+        }
+        std::fs::create_dir_all(dir.join("tiles")).with_context(|| format!("cannot create {}/tiles", dir.display()))?;
+        Ok(RunDir { dir: dir.to_path_buf(), manifest })
+    }
+
+    /// Reads the manifest of the run in `dir`.
+    pub fn read_manifest(dir: &Path) -> Result<Manifest> {
+        let path = dir.join(MANIFEST);
+        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        serde_json::from_str(&text).with_context(|| format!("{} is not a magpend manifest", path.display()))
+    }
+
+    /// Opens an existing run read-only (for `merge`).
+    pub fn existing(dir: &Path) -> Result<Self> {
+        Ok(RunDir { dir: dir.to_path_buf(), manifest: Self::read_manifest(dir)? })
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn tile_path(&self, tile: usize) -> PathBuf {
+        self.dir.join("tiles").join(format!("tile-{tile:06}.rec"))
+    }
+
+    /// The records of finished tile `tile` (of `count` instances), or `None` when it is not there or
+    /// is damaged (reported on stderr; it is then recomputed).
+    pub fn load_tile(&self, tile: usize, count: usize) -> Option<Vec<Record>> {
+        let path = self.tile_path(tile);
+        let bytes = std::fs::read(&path).ok()?;
+        match decode(&bytes, tile, count) {
+            Ok(records) => Some(records),
+            Err(why) => {
+                eprintln!("warning: {} is damaged ({why}): recomputing it", path.display());
+                None
+            }
+        }
+    }
+
+    /// Writes the records of tile `tile` atomically.
+    pub fn save_tile(&self, tile: usize, records: &[Record]) -> Result<()> {
+        write_atomic(&self.tile_path(tile), &encode(tile, records))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(i: usize) -> Record {
+        Record {
+            label: (i % 12) as i8 - 1,
+            mean_theta: i as f64 * 0.1,
+            amplitude: -0.5,
+            lyapunov: f64::NAN,
+            periods: 300 + i as u32,
+            final_state: [1.0, f64::INFINITY],
+            poincare: [-2.0, 3.5],
+        }
+    }
+
+    #[test]
+    fn tiles_round_trip_and_damage_is_detected() {
+        let recs: Vec<Record> = (0..13).map(record).collect();
+        let bytes = encode(5, &recs);
+        let back = decode(&bytes, 5, 13).unwrap();
+        for (a, b) in recs.iter().zip(&back) {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        }
+        assert!(decode(&bytes[..bytes.len() - 3], 5, 13).unwrap_err().contains("truncated"));
+        assert!(decode(&bytes, 6, 13).is_err());
+        let mut flipped = bytes.clone();
+        flipped[HEADER_BYTES + 20] ^= 1;
+        assert_eq!(decode(&flipped, 5, 13).unwrap_err(), "checksum mismatch");
+    }
+
+    #[test]
+    fn first_difference_names_the_setting() {
+        let a = serde_json::json!({"plan": {"samples": 64, "tol": {"theta": 1e-4}}, "kind": "map"});
+        let b = serde_json::json!({"plan": {"samples": 32, "tol": {"theta": 1e-4}}, "kind": "map"});
+        assert_eq!(first_difference(&a, &b, "").unwrap(), "plan.samples: 64 vs 32");
+        assert_eq!(first_difference(&a, &a, ""), None);
+    }
+}
