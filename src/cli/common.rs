@@ -167,6 +167,11 @@ impl EngineArgs {
         select::build(&self.choice())
     }
 
+    /// What of the engine choice decides the records (resumed runs and shards must agree on it).
+    pub fn identity(&self) -> serde_json::Value {
+        serde_json::json!({"backend": self.backend, "precision": self.precision})
+    }
+
     /// The choice these flags make.
     pub fn choice(&self) -> EngineChoice {
         EngineChoice {
@@ -175,4 +180,18 @@ impl EngineArgs {
             threads: self.threads.map(|t| t as usize),
         }
     }
+}
+
+/// Tiles, resume and shards of a long run.
+#[derive(Args, Debug, Clone)]
+pub struct TileArgs {
+    /// Continue the run in --out (re-running the same command does so too); refuse if there is none.
+    #[arg(long)]
+    pub resume: bool,
+    /// Compute only shard I of N (tiles I, I+N, ...); assemble the shards with `magpend merge`.
+    #[arg(long, value_name = "I/N", default_value = "0/1", value_parser = crate::job::tiles::Shard::parse)]
+    pub shard: crate::job::tiles::Shard,
+    /// Cells per tile, the unit of checkpointing (default: chosen by the engine).
+    #[arg(long, value_name = "CELLS", value_parser = parse::count)]
+    pub tile: Option<u32>,
 }

@@ -1,15 +1,22 @@
 //! `magpend map`: the (f, I_m) periodicity map of the paper's Figs 16 and 17.
 
-use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs};
+use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, TileArgs};
 use super::parse::{self, AxisSpec};
 use super::progress::Bar;
+use super::signal;
+use crate::engine::tiled::TiledRun;
 use crate::io;
-use crate::job::Job;
-use crate::products::map::{compute, label_name, write_outputs};
+use crate::io::checkpoint::{Manifest, RunDir};
+use crate::job::tiles::Tiling;
+use crate::products::map::{label_name, write_outputs, MapResult, MapSpec};
 use anyhow::{bail, Result};
 use clap::Args;
 use serde_json::json;
 use std::path::PathBuf;
+use std::time::Instant;
+
+/// Tallest map tile, rows of I_m (each tile then holds many instances per frequency).
+pub const MAX_BLOCK_ROWS: usize = 256;
 
 /// Bytes of memory one map cell needs at most (record, arrays, images).
 const BYTES_PER_CELL: u64 = 200;
@@ -25,6 +32,8 @@ pub struct MapCmd {
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
+    #[command(flatten)]
+    tiles: TileArgs,
     /// Frequency axis MIN:MAX:N in Hz (N cells, values at cell centres).
     #[arg(long = "f", value_name = "MIN:MAX:N", default_value = "0.2:10:48", value_parser = parse::axis)]
     f: AxisSpec,
@@ -47,7 +56,7 @@ fn available_memory() -> Option<u64> {
 }
 
 impl MapCmd {
-    /// Computes the map and writes its outputs.
+    /// Computes the map (tile by tile, into a run directory under `--out`) and writes its outputs.
     pub fn run(&self) -> Result<()> {
         if self.f.min <= 0.0 {
             bail!("--f minimum {} is invalid: expected frequencies > 0 Hz", self.f.min);
@@ -68,46 +77,82 @@ impl MapCmd {
                 );
             }
         }
-        let params = self.params.load()?;
+        let spec = MapSpec {
+            params: self.params.load()?,
+            model: self.dynamics.model,
+            current: self.dynamics.current,
+            duty: self.dynamics.duty,
+            f: self.f,
+            im: self.im,
+            ic: self.ic,
+        };
         let plan = self.plan.plan(&self.dynamics)?;
         let engine = self.engine.engine()?;
         io::atomic::prepare_dir(&self.out)?;
-        let job = Job::map(params, self.dynamics.model, self.dynamics.current, self.dynamics.duty, self.f, self.im, self.ic);
-        let bar = Bar::new(cells, "cells", self.engine.quiet);
-        let map = compute(engine.as_ref(), &job, &plan, self.f, self.im, &bar)?;
+        let tile = self.tiles.tile.map_or_else(|| engine.tile_size(), |t| t as usize);
+        let tiling = Tiling::blocks(self.im.n, self.f.n, tile, MAX_BLOCK_ROWS);
+        let manifest = Manifest::new("map", json!(spec), json!(plan), self.engine.identity(), tiling, self.tiles.shard);
+        let store = RunDir::open(&self.out, manifest, self.tiles.resume)?;
+        let tiles = self.tiles.shard.tiles(tiling.count());
+        let shard_cells: u64 = tiles.iter().map(|&t| tiling.instances(t).len() as u64).sum();
+        let bar = Bar::new(shard_cells, "cells", self.engine.quiet);
+        let started = Instant::now();
+        let job = spec.job();
+        let run = TiledRun {
+            engine: engine.as_ref(),
+            fallback: None,
+            tiling,
+            tiles,
+            store: Some(&store),
+            stop: signal::stop_flag(),
+        };
+        let outcome = run.run(&job, &plan, &bar);
         bar.finish();
-        let settings = json!({
-            "model": job.model,
-            "current": job.current,
-            "duty": job.duty,
-            "f_Hz": self.f,
-            "im_A": self.im,
-            "ic": {"theta0_rad": self.ic[0], "omega0_rad_per_s": self.ic[1]},
-            "engine": map.engine,
-            "backend": self.engine.backend,
-            "precision": self.engine.precision,
-            "threads": self.engine.threads,
-        });
+        let outcome = outcome?;
+        let Some(records) = outcome.complete() else {
+            println!(
+                "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
+                self.tiles.shard.index,
+                self.tiles.shard.count,
+                run.tiles.len(),
+                self.out.display()
+            );
+            return Ok(());
+        };
+        let map = MapResult::new(&spec, &plan, records, started.elapsed().as_secs_f64(), engine.describe());
+        let mut settings = spec.settings();
+        settings["engine"] = json!(map.engine);
+        settings["backend"] = json!(self.engine.backend);
+        settings["precision"] = json!(self.engine.precision);
+        settings["threads"] = json!(self.engine.threads);
+        settings["tiling"] = json!(tiling);
+        settings["resumed_tiles"] = json!(outcome.resumed);
         write_outputs(&self.out, &job, &plan, &map, settings)?;
         if !self.engine.quiet {
-            let total = map.records.len() as f64;
-            let shares: Vec<String> = map
-                .label_counts()
-                .into_iter()
-                .filter(|&(_, n)| n > 0)
-                .map(|(l, n)| format!("{} {:.1}%", label_name(l), 100.0 * n as f64 / total))
-                .collect();
-            eprintln!(
-                "{}x{} map in {:.1} s ({:.2e} instance-steps/s, {}): {}",
-                self.f.n,
-                self.im.n,
-                map.wall_s,
-                map.instance_steps as f64 / map.wall_s.max(1e-9),
-                map.engine,
-                shares.join(", ")
-            );
+            report(&map, outcome.resumed);
         }
         println!("wrote {}", self.out.display());
         Ok(())
     }
+}
+
+/// One line on stderr: size, time, rate, engine and label shares.
+pub fn report(map: &MapResult, resumed: usize) {
+    let total = map.records.len() as f64;
+    let shares: Vec<String> = map
+        .label_counts()
+        .into_iter()
+        .filter(|&(_, n)| n > 0)
+        .map(|(l, n)| format!("{} {:.1}%", label_name(l), 100.0 * n as f64 / total))
+        .collect();
+    eprintln!(
+        "{}x{} map in {:.1} s ({:.2e} instance-steps/s, {}{}): {}",
+        map.f.n,
+        map.im.n,
+        map.wall_s,
+        map.instance_steps as f64 / map.wall_s.max(1e-9),
+        map.engine,
+        if resumed > 0 { format!(", {resumed} tiles resumed") } else { String::new() },
+        shares.join(", ")
+    );
 }

@@ -2,6 +2,7 @@
 
 pub mod common;
 pub mod map;
+pub mod merge;
 pub mod convert;
 pub mod hb;
 pub mod params_cmd;
@@ -28,6 +29,8 @@ pub struct Cli {
 enum Command {
     /// The (f, I_m) periodicity map (Figs 16, 17): label.npy, map.png, figure.png, meta.json, ...
     Map(map::MapCmd),
+    /// Assemble a sharded map (`map --shard I/N`) from its shards' directories.
+    Merge(merge::MergeCmd),
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
@@ -47,6 +50,7 @@ impl Cli {
     pub fn run(self) -> Result<()> {
         match self.command {
             Command::Map(c) => c.run(),
+            Command::Merge(c) => c.run(),
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),

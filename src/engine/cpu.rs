@@ -62,7 +62,13 @@ impl Engine for CpuEngine {
     }
 
     fn tile_size(&self) -> usize {
-        1 << 16
+        // Two lane groups per thread: enough to keep every core busy, small enough that a tile of
+        // the default plan is done in seconds (tiles are the checkpoint unit).
+        let lanes = match self.precision {
+            Precision::F64 => 8,
+            Precision::F32 => 16,
+        };
+        2 * self.pool.current_num_threads() * GROUP_LANES_FACTOR * lanes
     }
 
     fn run(&self, job: &Job, plan: &Plan, range: Range<usize>, progress: &dyn Progress) -> Result<Vec<Record>> {

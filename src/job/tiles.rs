@@ -29,11 +29,12 @@ pub enum Tiling {
 }
 
 impl Tiling {
-    /// Blocks of about `target` cells over a `rows × cols` grid: full columns of frequency where they
-    /// fit, each block at most `max_cols` wide.
-    pub fn blocks(rows: usize, cols: usize, target: usize, max_cols: usize) -> Self {
-        let block_cols = cols.clamp(1, max_cols.max(1));
-        let block_rows = (target.max(1) / block_cols).clamp(1, rows.max(1));
+    /// Blocks of about `target` cells over a `rows × cols` grid (columns of one frequency each):
+    /// up to `max_rows` rows tall, so that each frequency of a tile has many instances, and as wide
+    /// as `target` allows.
+    pub fn blocks(rows: usize, cols: usize, target: usize, max_rows: usize) -> Self {
+        let block_rows = rows.clamp(1, max_rows.max(1));
+        let block_cols = (target.max(1) / block_rows).clamp(1, cols.max(1));
         Tiling::Blocks { rows, cols, block_rows, block_cols }
     }
 
@@ -106,8 +107,8 @@ mod tests {
 
     #[test]
     fn blocks_cover_every_cell_once() {
-        for (rows, cols, target, max_cols) in [(7, 5, 6, 4), (48, 48, 4096, 64), (3, 100, 10, 32), (1, 1, 1, 1)] {
-            let t = Tiling::blocks(rows, cols, target, max_cols);
+        for (rows, cols, target, max_rows) in [(7, 5, 6, 4), (48, 48, 1024, 256), (3, 100, 10, 32), (1, 1, 1, 1), (1000, 7, 512, 256)] {
+            let t = Tiling::blocks(rows, cols, target, max_rows);
             let mut all: Vec<usize> = (0..t.count()).flat_map(|i| t.instances(i)).collect();
             all.sort_unstable();
             assert_eq!(all, (0..rows * cols).collect::<Vec<_>>(), "{t:?}");

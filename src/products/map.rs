@@ -1,14 +1,53 @@
 //! The (f, I_m) periodicity map: records arranged as (n_Im, n_f) arrays, and its outputs.
 
-use crate::engine::{instance_steps, run_job, Engine, Progress};
 use crate::io::{self, npy};
 use crate::job::{AxisSpec, Job, Plan, Record};
+use crate::model::{CurrentKind, Params, TorqueModel};
 use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
 use crate::render::palette::{label_color, label_legend, viridis};
 use anyhow::Result;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::path::Path;
-use std::time::Instant;
+
+/// What a map computes: physics, axes and initial condition (the job, without its instances, so
+/// that run manifests stay small).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapSpec {
+    /// The parameter set.
+    pub params: Params,
+    /// Torque model.
+    pub model: TorqueModel,
+    /// Current shape.
+    pub current: CurrentKind,
+    /// Duty of the square current.
+    pub duty: f64,
+    /// The f axis, Hz (columns).
+    pub f: AxisSpec,
+    /// The I_m axis, A (rows, row 0 lowest).
+    pub im: AxisSpec,
+    /// The initial condition of every cell, (rad, rad/s).
+    pub ic: [f64; 2],
+}
+
+impl MapSpec {
+    /// The job: one instance per cell, row-major.
+    pub fn job(&self) -> Job {
+        Job::map(self.params.clone(), self.model, self.current, self.duty, self.f, self.im, self.ic)
+    }
+
+    /// The settings recorded in `meta.json` beside the engine's.
+    pub fn settings(&self) -> Value {
+        json!({
+            "model": self.model,
+            "current": self.current,
+            "duty": self.duty,
+            "f_Hz": self.f,
+            "im_A": self.im,
+            "ic": {"theta0_rad": self.ic[0], "omega0_rad_per_s": self.ic[1]},
+        })
+    }
+}
 
 /// A computed map.
 #[derive(Clone, Debug)]
@@ -46,18 +85,22 @@ impl MapResult {
     }
 }
 
-/// Runs the map job (built by [`Job::map`]) on `engine`.
-pub fn compute(engine: &dyn Engine, job: &Job, plan: &Plan, f: AxisSpec, im: AxisSpec, progress: &dyn Progress) -> Result<MapResult> {
-    let started = Instant::now();
-    let records = run_job(engine, job, plan, progress)?;
-    Ok(MapResult {
-        f,
-        im,
-        instance_steps: instance_steps(job, plan, &records),
-        records,
-        wall_s: started.elapsed().as_secs_f64(),
-        engine: engine.describe(),
-    })
+impl MapResult {
+    /// The map of `spec` from its records (row-major, from any engine or from saved tiles).
+    pub fn new(spec: &MapSpec, plan: &Plan, records: Vec<Record>, wall_s: f64, engine: String) -> Self {
+        MapResult {
+            f: spec.f,
+            im: spec.im,
+            instance_steps: records
+                .iter()
+                .enumerate()
+                .map(|(i, r)| r.periods as u64 * plan.steps(spec.f.centre(i % spec.f.n)).get() as u64)
+                .sum(),
+            records,
+            wall_s,
+            engine,
+        }
+    }
 }
 
 /// The label name used in tables.
