@@ -312,7 +312,7 @@ fn map_bad_inputs_give_one_line_errors() {
     fails_with(&["map", "--f", "0.2:10:1000000", "--im", "0:5:1000000"], "reduce N in --f or --im");
     fails_with(&["map", "--backend", "quantum"], "expected one of");
     fails_with(&["map", "--current", "dc"], "expected sine or square");
-    fails_with(&["map", "--samples", "5"], "expected at least 20");
+    fails_with(&["map", "--samples", "1"], "expected at least 2");
     fails_with(&["map", "--min-periods", "50", "--max-periods", "10"], "expected max >= min");
     fails_with(&["map", "--tol-theta", "0"], "expected a finite number > 0");
 }

@@ -88,7 +88,8 @@ pub struct PlanArgs {
     /// Fixed transient of this many periods instead of the adaptive one (then --samples periods are sampled).
     #[arg(long, value_name = "PERIODS", value_parser = parse::periods, allow_negative_numbers = true)]
     pub transient: Option<u64>,
-    /// Stroboscopic samples S in the window that is classified (also the window of mean θ, θm, λ).
+    /// Stroboscopic samples S in the window that is classified (also the window of mean θ, θm, λ);
+    /// periods up to S/2 can be detected, so S < 20 is only for quick looks and scale checks.
     #[arg(long, value_name = "S", default_value_t = plan::DEFAULT_SAMPLES, value_parser = parse::count, allow_negative_numbers = true)]
     pub samples: u32,
     /// Period test tolerance on θ, rad.
@@ -105,12 +106,14 @@ pub struct PlanArgs {
 impl PlanArgs {
     /// The Plan, with the step settings of `dynamics`.
     pub fn plan(&self, dynamics: &DynamicsArgs) -> Result<Plan> {
+        if self.samples < 2 {
+            anyhow::bail!("--samples {} is too few: expected at least 2 (and 20 to test periods up to 10)", self.samples);
+        }
         if self.samples < 2 * crate::classify::MAX_PERIOD as u32 {
-            anyhow::bail!(
-                "--samples {} is too few: expected at least {} to test periods up to {}",
+            eprintln!(
+                "warning: --samples {}: periods above {} cannot be detected and count as chaotic",
                 self.samples,
-                2 * crate::classify::MAX_PERIOD,
-                crate::classify::MAX_PERIOD
+                self.samples / 2
             );
         }
         let transient = match self.transient {

@@ -5,6 +5,7 @@ pub mod map;
 pub mod merge;
 pub mod convert;
 pub mod hb;
+pub mod paper;
 pub mod params_cmd;
 pub mod parse;
 pub mod progress;
@@ -41,6 +42,8 @@ enum Command {
     Hb(hb::HbCmd),
     /// Convert between the models' constants, (a, b) <-> (sigma, epsilon), and to (r, Q) (eq. 8).
     Convert(convert::ConvertCmd),
+    /// Regenerate the paper's figures (2–8, 16, 17, 19, 20) with captions and an index.html.
+    Paper(paper::PaperCmd),
     /// Print the parameter set in use with the derived σ, ε and natural frequency.
     Params(params_cmd::ParamsCmd),
 }
@@ -51,6 +54,7 @@ impl Cli {
         match self.command {
             Command::Map(c) => c.run(),
             Command::Merge(c) => c.run(),
+            Command::Paper(c) => c.run(),
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),
