@@ -7,8 +7,8 @@ use super::signal;
 use crate::engine::tiled::TiledRun;
 use crate::io;
 use crate::io::checkpoint::{Manifest, RunDir};
-use crate::job::tiles::Tiling;
-use crate::products::map::{label_name, write_outputs, MapResult, MapSpec};
+use crate::job::tiles::{Shard, Tiling};
+use crate::products::map::{label_name, write_outputs, MapSpec, MapSummary, TileBands};
 use anyhow::{bail, Result};
 use clap::Args;
 use serde_json::json;
@@ -97,7 +97,6 @@ impl MapCmd {
         let shard_cells: u64 = tiles.iter().map(|&t| tiling.instances(t).len() as u64).sum();
         let bar = Bar::new(shard_cells, "cells", self.engine.quiet);
         let started = Instant::now();
-        let job = spec.job();
         let run = TiledRun {
             engine: engine.as_ref(),
             fallback: None,
@@ -106,10 +105,10 @@ impl MapCmd {
             store: Some(&store),
             stop: signal::stop_flag(),
         };
-        let outcome = run.run(&job, &plan, &bar);
+        let outcome = run.run(&|idx| spec.tile_job(idx), &plan, &bar);
         bar.finish();
         let outcome = outcome?;
-        let Some(records) = outcome.complete() else {
+        if self.tiles.shard != Shard::ALL {
             println!(
                 "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
                 self.tiles.shard.index,
@@ -118,18 +117,20 @@ impl MapCmd {
                 self.out.display()
             );
             return Ok(());
-        };
-        let map = MapResult::new(&spec, &plan, records, started.elapsed().as_secs_f64(), engine.describe());
+        }
+        let wall_s = started.elapsed().as_secs_f64();
         let mut settings = spec.settings();
-        settings["engine"] = json!(map.engine);
+        settings["engine"] = json!(engine.describe());
         settings["backend"] = json!(self.engine.backend);
         settings["precision"] = json!(self.engine.precision);
         settings["threads"] = json!(self.engine.threads);
         settings["tiling"] = json!(tiling);
         settings["resumed_tiles"] = json!(outcome.resumed);
-        write_outputs(&self.out, &job, &plan, &map, settings)?;
+        let load = |t: usize, n: usize| store.load_tile(t, n).ok_or_else(|| anyhow::anyhow!("tile {t} vanished from {}", self.out.display()));
+        let bands = TileBands { tiling, load: &load };
+        let summary = write_outputs(&self.out, &spec, &plan, &bands, wall_s, &engine.describe(), settings)?;
         if !self.engine.quiet {
-            report(&map, outcome.resumed);
+            report(&summary, outcome.resumed);
         }
         println!("wrote {}", self.out.display());
         Ok(())
@@ -137,20 +138,20 @@ impl MapCmd {
 }
 
 /// One line on stderr: size, time, rate, engine and label shares.
-pub fn report(map: &MapResult, resumed: usize) {
-    let total = map.records.len() as f64;
+pub fn report(map: &MapSummary, resumed: usize) {
+    let total = (map.shape[0] * map.shape[1]) as f64;
     let shares: Vec<String> = map
-        .label_counts()
-        .into_iter()
-        .filter(|&(_, n)| n > 0)
-        .map(|(l, n)| format!("{} {:.1}%", label_name(l), 100.0 * n as f64 / total))
+        .counts
+        .iter()
+        .filter(|&&(_, n)| n > 0)
+        .map(|&(l, n)| format!("{} {:.1}%", label_name(l), 100.0 * n as f64 / total))
         .collect();
     eprintln!(
         "{}x{} map in {:.1} s ({:.2e} instance-steps/s, {}{}): {}",
-        map.f.n,
-        map.im.n,
+        map.shape[1],
+        map.shape[0],
         map.wall_s,
-        map.instance_steps as f64 / map.wall_s.max(1e-9),
+        map.rate(),
         map.engine,
         if resumed > 0 { format!(", {resumed} tiles resumed") } else { String::new() },
         shares.join(", ")

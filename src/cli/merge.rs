@@ -2,7 +2,7 @@
 
 use crate::io::checkpoint::{first_difference, RunDir};
 use crate::job::Plan;
-use crate::products::map::{write_outputs, MapResult, MapSpec};
+use crate::products::map::{write_outputs, MapSpec, TileBands};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::json;
@@ -54,15 +54,9 @@ impl MergeCmd {
         let spec: MapSpec = serde_json::from_value(first.identity["spec"].clone()).context("manifest spec")?;
         let plan: Plan = serde_json::from_value(first.identity["plan"].clone()).context("manifest plan")?;
         let tiling = first.tiling;
-        let mut records = vec![None; tiling.total()];
-        let mut missing = Vec::new();
-        for t in 0..tiling.count() {
-            let idx = tiling.instances(t);
-            match runs.iter().find_map(|r| r.load_tile(t, idx.len())) {
-                Some(recs) => idx.iter().zip(recs).for_each(|(&i, rec)| records[i] = Some(rec)),
-                None => missing.push(t),
-            }
-        }
+        let missing: Vec<usize> = (0..tiling.count())
+            .filter(|&t| !runs.iter().any(|r| r.load_tile(t, tiling.instances(t).len()).is_some()))
+            .collect();
         if !missing.is_empty() {
             let shards: BTreeSet<usize> = missing.iter().map(|t| t % first.shard.count).collect();
             let list: Vec<String> = missing.iter().take(10).map(|t| t.to_string()).collect();
@@ -76,17 +70,19 @@ impl MergeCmd {
                 first.shard.count
             );
         }
-        let records: Vec<_> = records.into_iter().map(|r| r.expect("every tile present")).collect();
         crate::io::atomic::prepare_dir(&self.out)?;
+        let load = |t: usize, n: usize| {
+            runs.iter().find_map(|r| r.load_tile(t, n)).ok_or_else(|| anyhow::anyhow!("tile {t} vanished during the merge"))
+        };
         let engine = first.identity["engine"].to_string();
-        let map = MapResult::new(&spec, &plan, records, started.elapsed().as_secs_f64(), engine);
         let mut settings = spec.settings();
         settings["engine"] = first.identity["engine"].clone();
         settings["tiling"] = json!(tiling);
         settings["merged_from"] = json!(self.dirs);
-        write_outputs(&self.out, &spec.job(), &plan, &map, settings)?;
+        let bands = TileBands { tiling, load: &load };
+        let summary = write_outputs(&self.out, &spec, &plan, &bands, started.elapsed().as_secs_f64(), &engine, settings)?;
         if !self.quiet {
-            super::map::report(&map, 0);
+            super::map::report(&summary, 0);
         }
         println!("wrote {}", self.out.display());
         Ok(())

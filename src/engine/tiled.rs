@@ -6,6 +6,7 @@ use super::{Engine, Progress};
 use crate::io::checkpoint::RunDir;
 use crate::job::tiles::Tiling;
 use crate::job::{Job, Plan, Record};
+
 use anyhow::Result;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -37,9 +38,10 @@ pub struct TiledRun<'a> {
     pub stop: &'a AtomicBool,
 }
 
-/// The outcome: records of the computed tiles (`None` for instances of other shards' tiles).
+/// The outcome of a tiled run.
 pub struct TiledRecords {
-    /// One slot per instance of the job.
+    /// Without a store: one slot per instance of the job (`None` for other shards' tiles); with a
+    /// store: empty (the records are in the tiles, read back band by band when assembling).
     pub records: Vec<Option<Record>>,
     /// Tiles found already done in the run directory.
     pub resumed: usize,
@@ -47,17 +49,12 @@ pub struct TiledRecords {
     pub fallback_tiles: usize,
 }
 
-impl TiledRecords {
-    /// All records, when every instance has one.
-    pub fn complete(&self) -> Option<Vec<Record>> {
-        self.records.iter().copied().collect()
-    }
-}
-
 impl TiledRun<'_> {
-    /// Runs the tiles of `job` under `plan`.
-    pub fn run(&self, job: &Job, plan: &Plan, progress: &dyn Progress) -> Result<TiledRecords> {
-        let mut out = TiledRecords { records: vec![None; job.instances.len()], resumed: 0, fallback_tiles: 0 };
+    /// Runs the tiles under `plan`; `tile_job(indices)` is the job of the instances of one tile
+    /// (so a map never holds all its instances at once).
+    pub fn run(&self, tile_job: &dyn Fn(&[usize]) -> Job, plan: &Plan, progress: &dyn Progress) -> Result<TiledRecords> {
+        let slots = if self.store.is_some() { 0 } else { self.tiling.total() };
+        let mut out = TiledRecords { records: vec![None; slots], resumed: 0, fallback_tiles: 0 };
         let mut engine = self.engine;
         let mut on_fallback = false;
         for (done, &t) in self.tiles.iter().enumerate() {
@@ -78,7 +75,7 @@ impl TiledRun<'_> {
                         }
                         .into());
                     }
-                    let sub = Job { instances: idx.iter().map(|&i| job.instances[i]).collect(), ..job.clone() };
+                    let sub = tile_job(&idx);
                     let n = sub.instances.len();
                     let r = match engine.run(&sub, plan, 0..n, progress) {
                         Ok(r) => r,
@@ -105,8 +102,10 @@ impl TiledRun<'_> {
                     r
                 }
             };
-            for (&i, r) in idx.iter().zip(records) {
-                out.records[i] = Some(r);
+            if self.store.is_none() {
+                for (&i, r) in idx.iter().zip(records) {
+                    out.records[i] = Some(r);
+                }
             }
         }
         Ok(out)

@@ -35,6 +35,15 @@ pub fn encode<T: NpyElement>(data: &[T], shape: &[usize]) -> Vec<u8> {
         shape.iter().product::<usize>(),
         "npy shape mismatch"
     );
+    let mut out = header::<T>(shape);
+    for &x in data {
+        x.push_le(&mut out);
+    }
+    out
+}
+
+/// The `.npy` header of an array of `shape`.
+fn header<T: NpyElement>(shape: &[usize]) -> Vec<u8> {
     let dims = match shape.len() {
         1 => format!("({},)", shape[0]),
         _ => format!(
@@ -55,14 +64,46 @@ pub fn encode<T: NpyElement>(data: &[T], shape: &[usize]) -> Vec<u8> {
     let unpadded = 10 + header.len() + 1;
     header.push_str(&" ".repeat((64 - unpadded % 64) % 64));
     header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + std::mem::size_of_val(data));
+    let mut out = Vec::with_capacity(10 + header.len());
     out.extend_from_slice(b"\x93NUMPY\x01\x00");
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
-    for &x in data {
-        x.push_le(&mut out);
-    }
     out
+}
+
+/// An array written in C order piece by piece (e.g. band by band of a map), atomically.
+pub struct NpyStream<T> {
+    file: super::atomic::AtomicFile,
+    left: usize,
+    buf: Vec<u8>,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: NpyElement> NpyStream<T> {
+    /// Starts an array of `shape`.
+    pub fn create(path: &Path, shape: &[usize]) -> Result<Self> {
+        let mut file = super::atomic::AtomicFile::create(path)?;
+        file.write(&header::<T>(shape))?;
+        Ok(NpyStream { file, left: shape.iter().product(), buf: Vec::new(), _t: std::marker::PhantomData })
+    }
+
+    /// Appends the next elements.
+    pub fn append(&mut self, data: impl IntoIterator<Item = T>) -> Result<()> {
+        self.buf.clear();
+        for x in data {
+            x.push_le(&mut self.buf);
+        }
+        let n = self.buf.len() / std::mem::size_of::<T>();
+        anyhow::ensure!(n <= self.left, "npy stream: {} elements past the end", n - self.left);
+        self.left -= n;
+        self.file.write(&self.buf)
+    }
+
+    /// Checks that the array is complete and puts the file in place.
+    pub fn finish(self) -> Result<()> {
+        anyhow::ensure!(self.left == 0, "npy stream: {} elements missing", self.left);
+        self.file.commit()
+    }
 }
 
 /// Writes an array atomically as `.npy`.
@@ -73,6 +114,23 @@ pub fn write<T: NpyElement>(path: &Path, data: &[T], shape: &[usize]) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn streamed_array_equals_encoded() {
+        let dir = std::env::temp_dir().join(format!("magpend-npy-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("a.npy");
+        let mut s = NpyStream::<f64>::create(&path, &[2, 3]).unwrap();
+        s.append([1.0, 2.0]).unwrap();
+        s.append([3.0, 4.0, 5.0, 6.0]).unwrap();
+        s.finish().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), encode(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &[2, 3]));
+        let mut short = NpyStream::<i8>::create(&dir.join("b.npy"), &[4]).unwrap();
+        short.append([1i8]).unwrap();
+        assert!(short.finish().is_err());
+        assert!(!dir.join("b.npy").exists());
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 
     #[test]
     fn header_is_aligned_and_parsable() {

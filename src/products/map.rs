@@ -1,7 +1,9 @@
 //! The (f, I_m) periodicity map: records arranged as (n_Im, n_f) arrays, and its outputs.
 
-use crate::io::{self, npy};
-use crate::job::{AxisSpec, Job, Plan, Record};
+use crate::io;
+use crate::io::npy::NpyStream;
+use crate::job::tiles::Tiling;
+use crate::job::{AxisSpec, Instance, Job, Plan, Record};
 use crate::model::{CurrentKind, Params, TorqueModel};
 use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
 use crate::render::palette::{label_color, label_legend, viridis};
@@ -31,9 +33,19 @@ pub struct MapSpec {
 }
 
 impl MapSpec {
-    /// The job: one instance per cell, row-major.
-    pub fn job(&self) -> Job {
-        Job::map(self.params.clone(), self.model, self.current, self.duty, self.f, self.im, self.ic)
+    /// The job of instances `indices` (row-major cell numbers) only: a tile of the map.
+    pub fn tile_job(&self, indices: &[usize]) -> Job {
+        let n_f = self.f.n;
+        Job {
+            params: self.params.clone(),
+            model: self.model,
+            current: self.current,
+            duty: self.duty,
+            instances: indices
+                .iter()
+                .map(|&i| Instance { f: self.f.centre(i % n_f), amplitude: self.im.centre(i / n_f), ic: self.ic })
+                .collect(),
+        }
     }
 
     /// The settings recorded in `meta.json` beside the engine's.
@@ -49,57 +61,74 @@ impl MapSpec {
     }
 }
 
-/// A computed map.
+/// The records of a map, delivered band by band: each band is a run of whole rows (row-major), bands
+/// in row order, so outputs can be streamed and memory stays bounded by one band.
+pub trait RecordBands {
+    /// Number of bands.
+    fn bands(&self) -> usize;
+    /// The records of band `b`.
+    fn band(&self, b: usize) -> Result<Vec<Record>>;
+}
+
+/// Records in saved tiles of a [`Tiling::Blocks`] map: band b is the b-th row of blocks, read
+/// through `load(tile, cells)`.
+pub struct TileBands<'a> {
+    /// The tiling.
+    pub tiling: Tiling,
+    /// Reads one tile's records.
+    pub load: &'a dyn Fn(usize, usize) -> Result<Vec<Record>>,
+}
+
+impl RecordBands for TileBands<'_> {
+    fn bands(&self) -> usize {
+        match self.tiling {
+            Tiling::Blocks { rows, block_rows, .. } => rows.div_ceil(block_rows),
+            Tiling::Linear { .. } => 1,
+        }
+    }
+
+    fn band(&self, b: usize) -> Result<Vec<Record>> {
+        let Tiling::Blocks { rows, cols, block_rows, block_cols } = self.tiling else {
+            let n = self.tiling.count();
+            let mut all = Vec::new();
+            for t in 0..n {
+                all.extend((self.load)(t, self.tiling.instances(t).len())?);
+            }
+            return Ok(all);
+        };
+        let band_rows = block_rows.min(rows - b * block_rows);
+        let per_row = cols.div_ceil(block_cols);
+        let mut out = vec![None; band_rows * cols];
+        for bc in 0..per_row {
+            let t = b * per_row + bc;
+            let idx = self.tiling.instances(t);
+            for (&i, r) in idx.iter().zip((self.load)(t, idx.len())?) {
+                out[i - b * block_rows * cols] = Some(r);
+            }
+        }
+        Ok(out.into_iter().map(|r| r.expect("blocks cover their band")).collect())
+    }
+}
+
+/// What writing a map's outputs found (for the summary line).
 #[derive(Clone, Debug)]
-pub struct MapResult {
-    /// The f axis (columns).
-    pub f: AxisSpec,
-    /// The I_m axis (rows, row 0 lowest).
-    pub im: AxisSpec,
-    /// Row-major records, `row * n_f + col`.
-    pub records: Vec<Record>,
-    /// Wall time, s.
-    pub wall_s: f64,
-    /// Instance-steps integrated.
+pub struct MapSummary {
+    /// (n_Im, n_f).
+    pub shape: [usize; 2],
+    /// Cells per label value −1..=10.
+    pub counts: Vec<(i8, usize)>,
+    /// Instance-steps the records represent.
     pub instance_steps: u64,
+    /// Wall time of the computation, s.
+    pub wall_s: f64,
     /// The engine's description.
     pub engine: String,
 }
 
-impl MapResult {
-    /// The shape (n_Im, n_f).
-    pub fn shape(&self) -> [usize; 2] {
-        [self.im.n, self.f.n]
-    }
-
-    /// One field of every record, row-major.
-    pub fn field<T>(&self, get: impl Fn(&Record) -> T) -> Vec<T> {
-        self.records.iter().map(get).collect()
-    }
-
-    /// Number of cells per label value (−1..=10).
-    pub fn label_counts(&self) -> Vec<(i8, usize)> {
-        (-1..=10i8)
-            .map(|l| (l, self.records.iter().filter(|r| r.label == l).count()))
-            .collect()
-    }
-}
-
-impl MapResult {
-    /// The map of `spec` from its records (row-major, from any engine or from saved tiles).
-    pub fn new(spec: &MapSpec, plan: &Plan, records: Vec<Record>, wall_s: f64, engine: String) -> Self {
-        MapResult {
-            f: spec.f,
-            im: spec.im,
-            instance_steps: records
-                .iter()
-                .enumerate()
-                .map(|(i, r)| r.periods as u64 * plan.steps(spec.f.centre(i % spec.f.n)).get() as u64)
-                .sum(),
-            records,
-            wall_s,
-            engine,
-        }
+impl MapSummary {
+    /// Instance-steps per second of wall time.
+    pub fn rate(&self) -> f64 {
+        self.instance_steps as f64 / self.wall_s.max(1e-9)
     }
 }
 
@@ -112,87 +141,141 @@ pub fn label_name(label: i8) -> String {
     }
 }
 
-/// Writes every output of a map into `dir`; `settings` (an object) goes into `meta.json`.
-pub fn write_outputs(dir: &Path, job: &Job, plan: &Plan, map: &MapResult, settings: Value) -> Result<()> {
-    let shape = map.shape();
+/// The streamed arrays of a map.
+struct Arrays {
+    label: NpyStream<i8>,
+    mean: NpyStream<f64>,
+    amplitude: NpyStream<f64>,
+    periods: NpyStream<u32>,
+    final_state: NpyStream<f64>,
+    poincare: NpyStream<f64>,
+    lyapunov: Option<NpyStream<f64>>,
+}
+
+/// Writes every output of the map of `spec` into `dir`, reading its records band by band;
+/// `settings` (an object) goes into `meta.json` with the results. Memory: one band of records plus
+/// the label and period grids of the images (5 bytes per cell, 13 with `--lyapunov`).
+pub fn write_outputs(
+    dir: &Path,
+    spec: &MapSpec,
+    plan: &Plan,
+    records: &dyn RecordBands,
+    wall_s: f64,
+    engine: &str,
+    settings: Value,
+) -> Result<MapSummary> {
+    let shape = [spec.im.n, spec.f.n];
     let (rows, cols) = (shape[0], shape[1]);
-    npy::write(&dir.join("label.npy"), &map.field(|r| r.label), &shape)?;
-    npy::write(&dir.join("mean_theta.npy"), &map.field(|r| r.mean_theta), &shape)?;
-    npy::write(&dir.join("amplitude.npy"), &map.field(|r| r.amplitude), &shape)?;
-    npy::write(&dir.join("periods.npy"), &map.field(|r| r.periods), &shape)?;
-    let flat2 = |get: &dyn Fn(&Record) -> [f64; 2]| map.records.iter().flat_map(get).collect::<Vec<f64>>();
-    npy::write(&dir.join("final_state.npy"), &flat2(&|r| r.final_state), &[rows, cols, 2])?;
-    npy::write(&dir.join("poincare.npy"), &flat2(&|r| r.poincare), &[rows, cols, 2])?;
-    if plan.lyapunov {
-        npy::write(&dir.join("lyapunov.npy"), &map.field(|r| r.lyapunov), &shape)?;
+    let mut arrays = Arrays {
+        label: NpyStream::create(&dir.join("label.npy"), &shape)?,
+        mean: NpyStream::create(&dir.join("mean_theta.npy"), &shape)?,
+        amplitude: NpyStream::create(&dir.join("amplitude.npy"), &shape)?,
+        periods: NpyStream::create(&dir.join("periods.npy"), &shape)?,
+        final_state: NpyStream::create(&dir.join("final_state.npy"), &[rows, cols, 2])?,
+        poincare: NpyStream::create(&dir.join("poincare.npy"), &[rows, cols, 2])?,
+        lyapunov: if plan.lyapunov { Some(NpyStream::create(&dir.join("lyapunov.npy"), &shape)?) } else { None },
+    };
+    let steps: Vec<u64> = spec.f.centres().iter().map(|&f| plan.steps(f).get() as u64).collect();
+    let (mut labels, mut periods, mut lyapunov) = (Vec::with_capacity(rows * cols), Vec::with_capacity(rows * cols), Vec::new());
+    let mut instance_steps = 0u64;
+    for b in 0..records.bands() {
+        let band = records.band(b)?;
+        arrays.label.append(band.iter().map(|r| r.label))?;
+        arrays.mean.append(band.iter().map(|r| r.mean_theta))?;
+        arrays.amplitude.append(band.iter().map(|r| r.amplitude))?;
+        arrays.periods.append(band.iter().map(|r| r.periods))?;
+        arrays.final_state.append(band.iter().flat_map(|r| r.final_state))?;
+        arrays.poincare.append(band.iter().flat_map(|r| r.poincare))?;
+        if let Some(l) = arrays.lyapunov.as_mut() {
+            l.append(band.iter().map(|r| r.lyapunov))?;
+            lyapunov.extend(band.iter().map(|r| r.lyapunov));
+        }
+        let first = labels.len();
+        instance_steps += band.iter().enumerate().map(|(i, r)| r.periods as u64 * steps[(first + i) % cols]).sum::<u64>();
+        labels.extend(band.iter().map(|r| r.label));
+        periods.extend(band.iter().map(|r| r.periods));
+    }
+    anyhow::ensure!(labels.len() == rows * cols, "map assembly: {} records for {} cells", labels.len(), rows * cols);
+    let Arrays { label, mean, amplitude, periods: periods_npy, final_state, poincare, lyapunov: lyapunov_npy } = arrays;
+    label.finish()?;
+    mean.finish()?;
+    amplitude.finish()?;
+    periods_npy.finish()?;
+    final_state.finish()?;
+    poincare.finish()?;
+    if let Some(l) = lyapunov_npy {
+        l.finish()?;
     }
 
-    let total = map.records.len() as f64;
+    let counts: Vec<(i8, usize)> = (-1..=10i8).map(|l| (l, labels.iter().filter(|&&x| x == l).count())).collect();
+    let total = labels.len() as f64;
     io::csv::write_rows(
         &dir.join("summary.csv"),
         &["label", "name", "cells", "share"],
-        map.label_counts()
-            .into_iter()
-            .filter(|&(_, n)| n > 0)
-            .map(|(l, n)| vec![l.to_string(), label_name(l), n.to_string(), format!("{:.6}", n as f64 / total)]),
+        counts
+            .iter()
+            .filter(|&&(_, n)| n > 0)
+            .map(|&(l, n)| vec![l.to_string(), label_name(l), n.to_string(), format!("{:.6}", n as f64 / total)]),
     )?;
 
-    let labels = ColorGrid::from_values(rows, cols, &map.field(|r| r.label), label_color);
-    write_raw(&dir.join("map.png"), &labels)?;
+    let grid = ColorGrid::from_values(rows, cols, &labels, label_color);
+    drop(labels);
+    write_raw(&dir.join("map.png"), &grid)?;
     let title = format!(
         "model {}, {} current{}",
-        job.model.name(),
-        job.current.name(),
-        if job.current == crate::model::CurrentKind::Square { format!(" (duty {})", job.duty) } else { String::new() }
+        spec.model.name(),
+        spec.current.name(),
+        if spec.current == CurrentKind::Square { format!(" (duty {})", spec.duty) } else { String::new() }
     );
     let base = MapFigure {
         title: format!("Periodicity: {title}"),
         x_label: "f (Hz)".into(),
         y_label: "I_m (A)".into(),
-        x_range: (map.f.min, map.f.max),
-        y_range: (map.im.min, map.im.max),
+        x_range: (spec.f.min, spec.f.max),
+        y_range: (spec.im.min, spec.im.max),
         key: Key::Legend(label_legend().into_iter().map(|(c, s)| (c, s.to_string())).collect()),
     };
-    write_figure(&dir.join("figure.png"), &base, &labels)?;
-
-    let periods = map.field(|r| r.periods as f64);
+    write_figure(&dir.join("figure.png"), &base, &grid)?;
+    drop(grid);
+    let periods: Vec<f64> = periods.into_iter().map(f64::from).collect();
     write_continuous(dir, "periods.png", &base, rows, cols, &periods, "Periods integrated", "periods")?;
     if plan.lyapunov {
-        let lyap = map.field(|r| r.lyapunov);
-        write_continuous(dir, "lyapunov.png", &base, rows, cols, &lyap, "Largest Lyapunov exponent", "λ (1/s)")?;
+        write_continuous(dir, "lyapunov.png", &base, rows, cols, &lyapunov, "Largest Lyapunov exponent", "λ (1/s)")?;
     }
 
-    let counts: Value = map
-        .label_counts()
-        .into_iter()
-        .filter(|&(_, n)| n > 0)
-        .map(|(l, n)| (label_name(l), json!(n)))
+    let summary = MapSummary { shape, counts, instance_steps, wall_s, engine: engine.to_string() };
+    let counts_json: Value = summary
+        .counts
+        .iter()
+        .filter(|&&(_, n)| n > 0)
+        .map(|&(l, n)| (label_name(l), json!(n)))
         .collect::<serde_json::Map<_, _>>()
         .into();
     io::sidecar::write(
         &dir.join("meta.json"),
-        &job.params,
+        &spec.params,
         json!({
             "command": "map",
             "settings": settings,
             "plan": plan,
             "axes": {
                 "shape": shape,
-                "rows": {"name": "I_m", "unit": "A", "min": map.im.min, "max": map.im.max, "n": map.im.n},
-                "cols": {"name": "f", "unit": "Hz", "min": map.f.min, "max": map.f.max, "n": map.f.n},
+                "rows": {"name": "I_m", "unit": "A", "min": spec.im.min, "max": spec.im.max, "n": spec.im.n},
+                "cols": {"name": "f", "unit": "Hz", "min": spec.f.min, "max": spec.f.max, "n": spec.f.n},
                 "convention": "values at cell centres MIN + (i + 1/2)(MAX - MIN)/N; row 0 = lowest I_m; map.png has the lowest I_m at the bottom",
             },
             "labels": {"1..10": "period", "0": "chaotic (no period <= 10)", "-1": "diverged"},
             "palette": {"period-1": "cyan", "period-2": "red", "period-3": "magenta", "period-4": "green", "period-5..10": "black", "chaotic": "blue", "diverged": "grey (150,150,150)", "pending": "white"},
             "results": {
-                "counts": counts,
-                "engine": map.engine,
-                "wall_time_s": map.wall_s,
-                "instance_steps": map.instance_steps,
-                "instance_steps_per_s": map.instance_steps as f64 / map.wall_s.max(1e-9),
+                "counts": counts_json,
+                "engine": engine,
+                "wall_time_s": wall_s,
+                "instance_steps": instance_steps,
+                "instance_steps_per_s": summary.rate(),
             },
         }),
-    )
+    )?;
+    Ok(summary)
 }
 
 #[allow(clippy::too_many_arguments)]
