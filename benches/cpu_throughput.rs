@@ -18,11 +18,23 @@ fn workload() -> (Job, Plan) {
         TorqueModel::Charges,
         CurrentKind::Sine,
         0.5,
-        AxisSpec { min: 0.2, max: 10.0, n: 64 },
-        AxisSpec { min: 0.0, max: 5.0, n: 64 },
+        AxisSpec {
+            min: 0.2,
+            max: 10.0,
+            n: 64,
+        },
+        AxisSpec {
+            min: 0.0,
+            max: 5.0,
+            n: 64,
+        },
         [0.1, 0.0],
     );
-    let plan = Plan { transient: Transient::Fixed { periods: 0 }, samples: 5, ..Plan::default() };
+    let plan = Plan {
+        transient: Transient::Fixed { periods: 0 },
+        samples: 5,
+        ..Plan::default()
+    };
     (job, plan)
 }
 
@@ -34,7 +46,12 @@ fn throughput(c: &mut Criterion) {
         let engine = CpuEngine::new(precision, None).unwrap();
         let records = run_job(&engine, &job, &plan, &Counter::default()).unwrap();
         let steps = instance_steps(&job, &plan, &records);
-        eprintln!("{}: {} instance-steps per iteration ({:.0} per instance)", engine.describe(), steps, steps as f64 / job.instances.len() as f64);
+        eprintln!(
+            "{}: {} instance-steps per iteration ({:.0} per instance)",
+            engine.describe(),
+            steps,
+            steps as f64 / job.instances.len() as f64
+        );
         group.throughput(Throughput::Elements(steps));
         group.bench_function(format!("{precision:?}").to_lowercase(), |b| {
             b.iter(|| run_job(&engine, &job, &plan, &Counter::default()).unwrap())

@@ -13,15 +13,40 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 fn main() {
-    let n: usize = std::env::args().nth(1).map(|s| s.parse().expect("N must be a cell count")).unwrap_or(32);
-    let (f, im) = (AxisSpec { min: 0.2, max: 10.0, n }, AxisSpec { min: 0.0, max: 5.0, n });
-    let job = Job::map(Params::paper(), TorqueModel::Charges, CurrentKind::Sine, 0.5, f, im, [0.1, 0.0]);
+    let n: usize = std::env::args()
+        .nth(1)
+        .map(|s| s.parse().expect("N must be a cell count"))
+        .unwrap_or(32);
+    let (f, im) = (
+        AxisSpec {
+            min: 0.2,
+            max: 10.0,
+            n,
+        },
+        AxisSpec {
+            min: 0.0,
+            max: 5.0,
+            n,
+        },
+    );
+    let job = Job::map(
+        Params::paper(),
+        TorqueModel::Charges,
+        CurrentKind::Sine,
+        0.5,
+        f,
+        im,
+        [0.1, 0.0],
+    );
     let engine = CpuEngine::new(Precision::F64, None).unwrap();
     let adaptive = Plan::default();
 
     let t = Instant::now();
     let a = run_job(&engine, &job, &adaptive, &Counter::default()).unwrap();
-    let (ta, sa) = (t.elapsed().as_secs_f64(), instance_steps(&job, &adaptive, &a));
+    let (ta, sa) = (
+        t.elapsed().as_secs_f64(),
+        instance_steps(&job, &adaptive, &a),
+    );
 
     // Fixed: one sub-job per frequency column, each with that column's adaptive upper bound.
     let t = Instant::now();
@@ -29,9 +54,17 @@ fn main() {
     let mut sf = 0u64;
     for col in 0..n {
         let idx: Vec<usize> = (0..n).map(|row| row * n + col).collect();
-        let sub = Job { instances: idx.iter().map(|&i| job.instances[i]).collect(), ..job.clone() };
+        let sub = Job {
+            instances: idx.iter().map(|&i| job.instances[i]).collect(),
+            ..job.clone()
+        };
         let last = adaptive.schedule(f.centre(col)).last;
-        let plan = Plan { transient: Transient::Fixed { periods: last - adaptive.samples }, ..adaptive };
+        let plan = Plan {
+            transient: Transient::Fixed {
+                periods: last - adaptive.samples,
+            },
+            ..adaptive
+        };
         let r = run_job(&engine, &sub, &plan, &Counter::default()).unwrap();
         sf += instance_steps(&sub, &plan, &r);
         for (&i, rec) in idx.iter().zip(r) {
@@ -42,18 +75,32 @@ fn main() {
     let fixed: Vec<Record> = fixed.into_iter().map(Option::unwrap).collect();
 
     let cells = a.len();
-    let differ = a.iter().zip(&fixed).filter(|(x, y)| x.label != y.label).count();
+    let differ = a
+        .iter()
+        .zip(&fixed)
+        .filter(|(x, y)| x.label != y.label)
+        .count();
     let mut confusion: BTreeMap<(i8, i8), usize> = BTreeMap::new();
     for (x, y) in a.iter().zip(&fixed) {
         if x.label != y.label {
             *confusion.entry((x.label, y.label)).or_default() += 1;
         }
     }
-    println!("{n}x{n} paper plane, {}", magpend::engine::Engine::describe(&engine));
+    println!(
+        "{n}x{n} paper plane, {}",
+        magpend::engine::Engine::describe(&engine)
+    );
     println!("adaptive: {ta:7.1} s  {sa:.3e} instance-steps");
     println!("fixed:    {tf:7.1} s  {sf:.3e} instance-steps (same upper bound per cell)");
-    println!("adaptive saves {:.1}% of the instance-steps ({:.1}% of the wall time)", 100.0 * (1.0 - sa as f64 / sf as f64), 100.0 * (1.0 - ta / tf));
-    println!("labels differ in {differ} of {cells} cells ({:.2}%)", 100.0 * differ as f64 / cells as f64);
+    println!(
+        "adaptive saves {:.1}% of the instance-steps ({:.1}% of the wall time)",
+        100.0 * (1.0 - sa as f64 / sf as f64),
+        100.0 * (1.0 - ta / tf)
+    );
+    println!(
+        "labels differ in {differ} of {cells} cells ({:.2}%)",
+        100.0 * differ as f64 / cells as f64
+    );
     for ((x, y), k) in confusion {
         println!("  adaptive {x:>2} vs fixed {y:>2}: {k}");
     }

@@ -16,13 +16,13 @@
 //! `dt_max = 2.5e-4 s` by default: see the README's convergence study.
 
 pub mod analysis;
+pub mod classify;
 pub mod cli;
+pub mod engine;
 pub mod integrate;
 pub mod io;
+pub mod job;
 pub mod model;
+pub mod products;
 pub mod render;
 pub mod trajectory;
-pub mod classify;
-pub mod engine;
-pub mod job;
-pub mod products;

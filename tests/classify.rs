@@ -14,7 +14,11 @@ fn distinct(p: usize) -> Vec<[f64; 2]> {
 fn finds_periods_1_2_3_7_10() {
     let tol = Tolerance::default();
     for p in [1usize, 2, 3, 7, 10] {
-        assert_eq!(detect_period(&cycle(&distinct(p), 64), tol), Some(p as u8), "period {p}");
+        assert_eq!(
+            detect_period(&cycle(&distinct(p), 64), tol),
+            Some(p as u8),
+            "period {p}"
+        );
     }
 }
 
@@ -34,14 +38,19 @@ fn noise_below_tolerance_is_still_periodic() {
 
 #[test]
 fn period_11_counts_as_chaos() {
-    assert_eq!(detect_period(&cycle(&distinct(11), 64), Tolerance::default()), None);
+    assert_eq!(
+        detect_period(&cycle(&distinct(11), 64), Tolerance::default()),
+        None
+    );
 }
 
 #[test]
 fn quasi_periodic_rotation_is_not_periodic() {
     // A rotation by the golden angle on a circle of radius 0.5: never returns within 1e-4.
     let phi = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let s: Vec<[f64; 2]> = (0..64).map(|n| [0.5 * (n as f64 * phi).cos(), 0.5 * (n as f64 * phi).sin()]).collect();
+    let s: Vec<[f64; 2]> = (0..64)
+        .map(|n| [0.5 * (n as f64 * phi).cos(), 0.5 * (n as f64 * phi).sin()])
+        .collect();
     assert_eq!(detect_period(&s, Tolerance::default()), None);
 }
 
@@ -69,5 +78,9 @@ fn slow_drift_below_tolerance_per_lag_passes_the_pairwise_test() {
     // Neighbours differ by 5e-6 rad (below tolerance) and the window spans 3e-4: the definition
     // (|x_{n+p} - x_n| < tol for every n) holds at p = 1, so this is period 1 by design.
     let s: Vec<[f64; 2]> = (0..64).map(|n| [0.3 + 5e-6 * n as f64, 0.0]).collect();
-    assert_eq!(detect_period(&s, Tolerance::default()), Some(1), "pairwise test is per lag");
+    assert_eq!(
+        detect_period(&s, Tolerance::default()),
+        Some(1),
+        "pairwise test is per lag"
+    );
 }

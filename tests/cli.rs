@@ -227,7 +227,17 @@ fn statics_hb_convert_write_outputs_and_reject_bad_input() {
 /// A tiny map with a short plan (the outputs, not the physics, are under test here).
 fn small_map(dir: &Path, extra: &[&str]) {
     let mut args = vec![
-        "map", "--f", "2:6:5", "--im", "0:1:3", "--min-periods", "20", "--max-periods", "60", "--quiet", "--out",
+        "map",
+        "--f",
+        "2:6:5",
+        "--im",
+        "0:1:3",
+        "--min-periods",
+        "20",
+        "--max-periods",
+        "60",
+        "--quiet",
+        "--out",
     ];
     let d = dir.display().to_string();
     args.push(&d);
@@ -258,24 +268,37 @@ fn map_writes_every_output_with_the_documented_shapes() {
     }
     let label = std::fs::read(dir.path().join("label.npy")).unwrap();
     let header = String::from_utf8_lossy(&label[..128.min(label.len())]).to_string();
-    assert!(header.contains("'descr': '|i1'") && header.contains("'shape': (3, 5)"), "{header}");
+    assert!(
+        header.contains("'descr': '|i1'") && header.contains("'shape': (3, 5)"),
+        "{header}"
+    );
     let raw = image::open(dir.path().join("map.png")).unwrap();
     assert_eq!((raw.width(), raw.height()), (5, 3), "one pixel per cell");
-    let meta: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.path().join("meta.json")).unwrap()).unwrap();
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("meta.json")).unwrap()).unwrap();
     assert_eq!(meta["settings"]["f_Hz"]["n"], 5);
     assert_eq!(meta["settings"]["backend"], "cpu");
     assert!(meta["results"]["instance_steps"].as_u64().unwrap() > 0);
     assert!(meta["params"].is_object(), "{meta}");
-    assert!(!std::fs::read_dir(dir.path()).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().contains(".tmp-")));
+    assert!(!std::fs::read_dir(dir.path()).unwrap().any(|e| e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .contains(".tmp-")));
 }
 
 /// numpy reads the arrays (CI installs python3-numpy and sets MAGPEND_REQUIRE_NUMPY=1).
 #[test]
 fn map_arrays_load_in_numpy() {
     let python = std::env::var("MAGPEND_PYTHON").unwrap_or_else(|_| "python3".into());
-    let probe = std::process::Command::new(&python).args(["-c", "import numpy"]).output();
+    let probe = std::process::Command::new(&python)
+        .args(["-c", "import numpy"])
+        .output();
     if !probe.map(|o| o.status.success()).unwrap_or(false) {
-        assert!(std::env::var("MAGPEND_REQUIRE_NUMPY").is_err(), "numpy required but python3 cannot import it");
+        assert!(
+            std::env::var("MAGPEND_REQUIRE_NUMPY").is_err(),
+            "numpy required but python3 cannot import it"
+        );
         eprintln!("skipped: python3 with numpy not found");
         return;
     }
@@ -288,8 +311,15 @@ p = np.load(d + '/periods.npy'); assert p.shape == (3, 5) and (p >= 20).all(), p
 m = np.load(d + '/mean_theta.npy'); assert m.dtype == np.float64 and np.isfinite(m).all()\n\
 s = np.load(d + '/final_state.npy'); assert s.shape == (3, 5, 2)\n\
 print('ok', l.tolist())\n";
-    let out = std::process::Command::new(&python).args(["-c", script, &dir.path().display().to_string()]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = std::process::Command::new(&python)
+        .args(["-c", script, &dir.path().display().to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -297,8 +327,19 @@ fn map_is_deterministic_across_threads_at_the_cli() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     small_map(a.path(), &["--threads", "1"]);
     small_map(b.path(), &["--threads", "2"]);
-    for name in ["label.npy", "mean_theta.npy", "amplitude.npy", "periods.npy", "final_state.npy", "map.png"] {
-        assert_eq!(std::fs::read(a.path().join(name)).unwrap(), std::fs::read(b.path().join(name)).unwrap(), "{name}");
+    for name in [
+        "label.npy",
+        "mean_theta.npy",
+        "amplitude.npy",
+        "periods.npy",
+        "final_state.npy",
+        "map.png",
+    ] {
+        assert_eq!(
+            std::fs::read(a.path().join(name)).unwrap(),
+            std::fs::read(b.path().join(name)).unwrap(),
+            "{name}"
+        );
     }
 }
 
@@ -309,10 +350,16 @@ fn map_bad_inputs_give_one_line_errors() {
     fails_with(&["map", "--f", "0.2:10:0"], "N = 0");
     fails_with(&["map", "--f", "0:10:4"], "expected frequencies > 0 Hz");
     fails_with(&["map", "--f", "1:2"], "is not MIN:MAX:N");
-    fails_with(&["map", "--f", "0.2:10:1000000", "--im", "0:5:1000000"], "reduce N in --f or --im");
+    fails_with(
+        &["map", "--f", "0.2:10:1000000", "--im", "0:5:1000000"],
+        "reduce N in --f or --im",
+    );
     fails_with(&["map", "--backend", "quantum"], "expected one of");
     fails_with(&["map", "--current", "dc"], "expected sine or square");
     fails_with(&["map", "--samples", "1"], "expected at least 2");
-    fails_with(&["map", "--min-periods", "50", "--max-periods", "10"], "expected max >= min");
+    fails_with(
+        &["map", "--min-periods", "50", "--max-periods", "10"],
+        "expected max >= min",
+    );
     fails_with(&["map", "--tol-theta", "0"], "expected a finite number > 0");
 }

@@ -17,7 +17,14 @@ fn job(model: TorqueModel, current: CurrentKind, f: f64, im: f64, ics: &[[f64; 2
         model,
         current,
         duty: 0.5,
-        instances: ics.iter().map(|&ic| Instance { f, amplitude: im, ic }).collect(),
+        instances: ics
+            .iter()
+            .map(|&ic| Instance {
+                f,
+                amplitude: im,
+                ic,
+            })
+            .collect(),
     }
 }
 
@@ -44,17 +51,43 @@ fn long_plan(max_periods: u32, lyapunov: bool) -> Plan {
 /// Section 3.1, Fig 6A: model charges, sine, f = 3.2 Hz, I_m = 0.2 A settles on period 2.
 #[test]
 fn sec3_1_fig6a_charges_is_period_2_with_negative_lyapunov() {
-    let r = run(&job(TorqueModel::Charges, CurrentKind::Sine, 3.2, 0.2, &[[0.1, 0.0]]), &long_plan(3000, true), 1)[0];
+    let r = run(
+        &job(
+            TorqueModel::Charges,
+            CurrentKind::Sine,
+            3.2,
+            0.2,
+            &[[0.1, 0.0]],
+        ),
+        &long_plan(3000, true),
+        1,
+    )[0];
     assert_eq!(r.label, 2, "{r:?}");
-    assert!(r.periods < 400, "settles within a few hundred periods: {r:?}");
+    assert!(
+        r.periods < 400,
+        "settles within a few hundred periods: {r:?}"
+    );
     assert!(r.lyapunov < -0.1, "a periodic orbit contracts: {r:?}");
-    assert!((r.amplitude - 0.862).abs() < 0.01, "θm measured before: 0.862 rad, got {r:?}");
+    assert!(
+        (r.amplitude - 0.862).abs() < 0.01,
+        "θm measured before: 0.862 rad, got {r:?}"
+    );
 }
 
 /// Fig 6A with model fitted: what we find is chaos (no period ≤ 10 over 3000 periods, λ > 0).
 #[test]
 fn sec3_1_fig6a_fitted_is_chaotic() {
-    let r = run(&job(TorqueModel::Fitted, CurrentKind::Sine, 3.2, 0.2, &[[0.1, 0.0]]), &long_plan(3000, true), 1)[0];
+    let r = run(
+        &job(
+            TorqueModel::Fitted,
+            CurrentKind::Sine,
+            3.2,
+            0.2,
+            &[[0.1, 0.0]],
+        ),
+        &long_plan(3000, true),
+        1,
+    )[0];
     assert_eq!(r.label, CHAOTIC, "{r:?}");
     assert_eq!(r.periods, 3000);
     assert!(r.lyapunov > 0.3, "{r:?}");
@@ -64,7 +97,17 @@ fn sec3_1_fig6a_fitted_is_chaotic() {
 /// positive over 3000 periods (2700 s).
 #[test]
 fn sec3_1_fig7_fitted_is_chaotic_with_persistent_positive_lyapunov() {
-    let r = run(&job(TorqueModel::Fitted, CurrentKind::Sine, 1.1, 0.55, &[[0.1, 0.0]]), &long_plan(3000, true), 1)[0];
+    let r = run(
+        &job(
+            TorqueModel::Fitted,
+            CurrentKind::Sine,
+            1.1,
+            0.55,
+            &[[0.1, 0.0]],
+        ),
+        &long_plan(3000, true),
+        1,
+    )[0];
     assert_eq!(r.label, CHAOTIC, "{r:?}");
     assert_eq!(r.periods, 3000);
     assert!(r.lyapunov > 1.0, "{r:?}");
@@ -75,13 +118,33 @@ fn sec3_1_fig7_fitted_is_chaotic_with_persistent_positive_lyapunov() {
 /// (mean θ ±0.187 rad; which side is decided by round-off during the transient) with λ < 0.
 #[test]
 fn sec3_1_fig7_charges_chaos_is_a_long_transient_ending_in_period_1() {
-    let r = run(&job(TorqueModel::Charges, CurrentKind::Sine, 1.1, 0.55, &[[0.1, 0.0]]), &long_plan(3000, true), 1)[0];
+    let r = run(
+        &job(
+            TorqueModel::Charges,
+            CurrentKind::Sine,
+            1.1,
+            0.55,
+            &[[0.1, 0.0]],
+        ),
+        &long_plan(3000, true),
+        1,
+    )[0];
     assert_eq!(r.label, 1, "{r:?}");
     assert!(r.periods > 1500 && r.periods < 2500, "{r:?}");
     assert!((r.mean_theta.abs() - 0.187).abs() < 0.005, "{r:?}");
     assert!(r.lyapunov < 0.0, "{r:?}");
     // The default plan (300 s of simulated time) stops inside the transient and calls it chaotic.
-    let short = run(&job(TorqueModel::Charges, CurrentKind::Sine, 1.1, 0.55, &[[0.1, 0.0]]), &Plan::default(), 1)[0];
+    let short = run(
+        &job(
+            TorqueModel::Charges,
+            CurrentKind::Sine,
+            1.1,
+            0.55,
+            &[[0.1, 0.0]],
+        ),
+        &Plan::default(),
+        1,
+    )[0];
     assert_eq!(short.label, CHAOTIC, "{short:?}");
 }
 
@@ -90,7 +153,13 @@ fn sec3_1_fig7_charges_chaos_is_a_long_transient_ending_in_period_1() {
 /// (the paper reads ±0.235 off its figure), mirror images of each other as θ → −θ demands.
 #[test]
 fn sec4_1_fig20b_square_one_sided_orbits_are_mirror_images() {
-    let j = job(TorqueModel::Charges, CurrentKind::Square, 3.2, 0.17, &[[-0.3, 0.5], [0.3, -0.5]]);
+    let j = job(
+        TorqueModel::Charges,
+        CurrentKind::Square,
+        3.2,
+        0.17,
+        &[[-0.3, 0.5], [0.3, -0.5]],
+    );
     let r = run(&j, &Plan::default(), 2);
     assert_eq!((r[0].label, r[1].label), (1, 1), "{r:?}");
     assert!(r[0].mean_theta < -0.15 && r[1].mean_theta > 0.15, "{r:?}");
@@ -107,8 +176,16 @@ fn map_16x16_is_bit_identical_on_1_and_2_threads() {
         TorqueModel::Charges,
         CurrentKind::Sine,
         0.5,
-        AxisSpec { min: 0.2, max: 10.0, n: 16 },
-        AxisSpec { min: 0.0, max: 5.0, n: 16 },
+        AxisSpec {
+            min: 0.2,
+            max: 10.0,
+            n: 16,
+        },
+        AxisSpec {
+            min: 0.0,
+            max: 5.0,
+            n: 16,
+        },
         [0.1, 0.0],
     );
     let plan = Plan {
@@ -124,7 +201,20 @@ fn map_16x16_is_bit_identical_on_1_and_2_threads() {
     let a = run(&j, &plan, 1);
     let b = run(&j, &plan, 2);
     let bits = |r: &Record| {
-        (r.label, r.periods, [r.mean_theta, r.amplitude, r.lyapunov, r.final_state[0], r.final_state[1], r.poincare[0], r.poincare[1]].map(f64::to_bits))
+        (
+            r.label,
+            r.periods,
+            [
+                r.mean_theta,
+                r.amplitude,
+                r.lyapunov,
+                r.final_state[0],
+                r.final_state[1],
+                r.poincare[0],
+                r.poincare[1],
+            ]
+            .map(f64::to_bits),
+        )
     };
     assert_eq!(a.len(), 256);
     for (i, (x, y)) in a.iter().zip(&b).enumerate() {
@@ -141,11 +231,51 @@ fn map_16x16_is_bit_identical_on_1_and_2_threads() {
 fn simd_f64_engine_matches_scalar_libm_integration() {
     let p = Params::paper();
     let cases = [
-        (TorqueModel::Charges, CurrentKind::Sine, 3.2, 0.2, 20, 20, 1e-10),
-        (TorqueModel::Charges, CurrentKind::Square, 3.2, 0.17, 20, 20, 1e-10),
-        (TorqueModel::Fitted, CurrentKind::Square, 0.7, 1.5, 0, 4, 1e-8),
-        (TorqueModel::Fitted, CurrentKind::Sine, 9.0, 0.1, 20, 20, 1e-10),
-        (TorqueModel::Fitted, CurrentKind::Sine, 1.1, 0.55, 0, 4, 1e-8),
+        (
+            TorqueModel::Charges,
+            CurrentKind::Sine,
+            3.2,
+            0.2,
+            20,
+            20,
+            1e-10,
+        ),
+        (
+            TorqueModel::Charges,
+            CurrentKind::Square,
+            3.2,
+            0.17,
+            20,
+            20,
+            1e-10,
+        ),
+        (
+            TorqueModel::Fitted,
+            CurrentKind::Square,
+            0.7,
+            1.5,
+            0,
+            4,
+            1e-8,
+        ),
+        (
+            TorqueModel::Fitted,
+            CurrentKind::Sine,
+            9.0,
+            0.1,
+            20,
+            20,
+            1e-10,
+        ),
+        (
+            TorqueModel::Fitted,
+            CurrentKind::Sine,
+            1.1,
+            0.55,
+            0,
+            4,
+            1e-8,
+        ),
     ];
     for (model, kind, f, im, transient, samples, tol) in cases {
         let plan = Plan {
@@ -156,13 +286,27 @@ fn simd_f64_engine_matches_scalar_libm_integration() {
         let r = run(&job(model, kind, f, im, &[[0.1, 0.0]]), &plan, 1)[0];
         let total = (transient + samples) as u64;
         assert_eq!(r.periods as u64, total);
-        let c = Current { kind, amplitude: im, duty: 0.5 };
+        let c = Current {
+            kind,
+            amplitude: im,
+            duty: 0.5,
+        };
         let n = StepsPerPeriod::for_frequency(f, plan.dt_max, plan.min_steps);
         let x = match model {
-            TorqueModel::Charges => Driven::<f64, Charges>::new(Coeffs::new(&p), c, f, n).periods([0.1, 0.0], total),
-            TorqueModel::Fitted => Driven::<f64, Fitted>::new(Coeffs::new(&p), c, f, n).periods([0.1, 0.0], total),
+            TorqueModel::Charges => {
+                Driven::<f64, Charges>::new(Coeffs::new(&p), c, f, n).periods([0.1, 0.0], total)
+            }
+            TorqueModel::Fitted => {
+                Driven::<f64, Fitted>::new(Coeffs::new(&p), c, f, n).periods([0.1, 0.0], total)
+            }
         };
-        let d = (r.final_state[0] - x[0]).abs().max((r.final_state[1] - x[1]).abs() / 10.0);
-        assert!(d < tol, "{model:?} {kind:?} f={f} I_m={im}: engine {:?} vs scalar {x:?} (d = {d:e})", r.final_state);
+        let d = (r.final_state[0] - x[0])
+            .abs()
+            .max((r.final_state[1] - x[1]).abs() / 10.0);
+        assert!(
+            d < tol,
+            "{model:?} {kind:?} f={f} I_m={im}: engine {:?} vs scalar {x:?} (d = {d:e})",
+            r.final_state
+        );
     }
 }

@@ -9,7 +9,18 @@ fn bin() -> String {
 }
 
 /// A small map cut into many small tiles; long enough per tile that a run can be caught mid-way.
-const MAP: &[&str] = &["map", "--f", "2:6:6", "--im", "0.5:2:4", "--max-periods", "600", "--tile", "2", "--quiet"];
+const MAP: &[&str] = &[
+    "map",
+    "--f",
+    "2:6:6",
+    "--im",
+    "0.5:2:4",
+    "--max-periods",
+    "600",
+    "--tile",
+    "2",
+    "--quiet",
+];
 
 fn map_cmd(dir: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(bin());
@@ -19,39 +30,78 @@ fn map_cmd(dir: &Path, extra: &[&str]) -> Command {
 
 fn run_ok(dir: &Path, extra: &[&str]) -> String {
     let out = map_cmd(dir, extra).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-const ARRAYS: &[&str] = &["label.npy", "mean_theta.npy", "amplitude.npy", "periods.npy", "final_state.npy", "poincare.npy", "map.png"];
+const ARRAYS: &[&str] = &[
+    "label.npy",
+    "mean_theta.npy",
+    "amplitude.npy",
+    "periods.npy",
+    "final_state.npy",
+    "poincare.npy",
+    "map.png",
+];
 
 fn assert_same_outputs(a: &Path, b: &Path) {
     for name in ARRAYS {
-        let (x, y) = (std::fs::read(a.join(name)).unwrap(), std::fs::read(b.join(name)).unwrap());
-        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
+        let (x, y) = (
+            std::fs::read(a.join(name)).unwrap(),
+            std::fs::read(b.join(name)).unwrap(),
+        );
+        assert!(
+            x == y,
+            "{name} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
 fn tiles_done(dir: &Path) -> usize {
     std::fs::read_dir(dir.join("tiles"))
-        .map(|d| d.filter(|e| e.as_ref().map(|e| e.file_name().to_string_lossy().ends_with(".rec")).unwrap_or(false)).count())
+        .map(|d| {
+            d.filter(|e| {
+                e.as_ref()
+                    .map(|e| e.file_name().to_string_lossy().ends_with(".rec"))
+                    .unwrap_or(false)
+            })
+            .count()
+        })
         .unwrap_or(0)
 }
 
 /// Starts a run, waits until `tiles` tiles are saved, then sends `signal`; returns the exit status and stderr.
 fn interrupt_after(dir: &Path, tiles: usize, signal: i32) -> (std::process::ExitStatus, String) {
-    let mut child = map_cmd(dir, &[]).stderr(Stdio::piped()).stdout(Stdio::null()).spawn().unwrap();
+    let mut child = map_cmd(dir, &[])
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
     let start = Instant::now();
     while tiles_done(dir) < tiles {
-        assert!(start.elapsed() < Duration::from_secs(120), "no tiles appeared");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no tiles appeared"
+        );
         if let Some(status) = child.try_wait().unwrap() {
-            panic!("the run finished ({status}) before it could be interrupted: make the map longer");
+            panic!(
+                "the run finished ({status}) before it could be interrupted: make the map longer"
+            );
         }
         std::thread::sleep(Duration::from_millis(5));
     }
     unsafe { libc::kill(child.id() as i32, signal) };
     let out = child.wait_with_output().unwrap();
-    (out.status, String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 #[test]
@@ -60,9 +110,12 @@ fn killed_run_resumes_to_the_uninterrupted_result() {
     run_ok(whole.path(), &[]);
     let (status, _) = interrupt_after(killed.path(), 2, libc::SIGKILL);
     assert!(!status.success());
-    assert!(!killed.path().join("label.npy").exists(), "killed before the end");
+    assert!(
+        !killed.path().join("label.npy").exists(),
+        "killed before the end"
+    );
     let partial = tiles_done(killed.path());
-    assert!(partial >= 2 && partial < 12, "{partial} tiles");
+    assert!((2..12).contains(&partial), "{partial} tiles");
     let log = run_ok(killed.path(), &[]);
     assert!(log.contains("tiles resumed") || log.is_empty(), "{log}");
     assert_same_outputs(whole.path(), killed.path());
@@ -74,7 +127,10 @@ fn sigint_stops_after_the_tile_in_flight_and_says_how_to_resume() {
     run_ok(whole.path(), &[]);
     let (status, err) = interrupt_after(stopped.path(), 1, libc::SIGINT);
     assert!(!status.success(), "{err}");
-    assert!(err.contains("interrupted with") && err.contains("run the same command again to resume"), "{err}");
+    assert!(
+        err.contains("interrupted with") && err.contains("run the same command again to resume"),
+        "{err}"
+    );
     assert!(!stopped.path().join("label.npy").exists());
     run_ok(stopped.path(), &["--resume"]);
     assert_same_outputs(whole.path(), stopped.path());
@@ -85,21 +141,46 @@ fn four_shards_merged_equal_the_unsharded_run() {
     let root = tempfile::tempdir().unwrap();
     let whole = root.path().join("whole");
     run_ok(&whole, &[]);
-    let shards: Vec<_> = (0..4).map(|i| root.path().join(format!("shard{i}"))).collect();
+    let shards: Vec<_> = (0..4)
+        .map(|i| root.path().join(format!("shard{i}")))
+        .collect();
     for (i, dir) in shards.iter().enumerate() {
         run_ok(dir, &["--shard", &format!("{i}/4")]);
-        assert!(!dir.join("label.npy").exists(), "a shard alone is not a map");
+        assert!(
+            !dir.join("label.npy").exists(),
+            "a shard alone is not a map"
+        );
     }
     let merged = root.path().join("merged");
-    let out = Command::new(bin()).arg("merge").args(&shards).arg("--out").arg(&merged).arg("--quiet").output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(bin())
+        .arg("merge")
+        .args(&shards)
+        .arg("--out")
+        .arg(&merged)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_same_outputs(&whole, &merged);
 
     // Incomplete: shard 2 left out.
     let some = [&shards[0], &shards[1], &shards[3]];
-    let out = Command::new(bin()).arg("merge").args(some).arg("--out").arg(root.path().join("m2")).output().unwrap();
+    let out = Command::new(bin())
+        .arg("merge")
+        .args(some)
+        .arg("--out")
+        .arg(root.path().join("m2"))
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("missing") && err.contains("shard(s) 2 of 4"), "{err}");
+    assert!(
+        !out.status.success() && err.contains("missing") && err.contains("shard(s) 2 of 4"),
+        "{err}"
+    );
 
     // Mismatched: a shard of another job.
     let other = root.path().join("other");
@@ -112,7 +193,12 @@ fn four_shards_merged_equal_the_unsharded_run() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("not shards of the same job") && err.contains("plan.tol.theta"), "{err}");
+    assert!(
+        !out.status.success()
+            && err.contains("not shards of the same job")
+            && err.contains("plan.tol.theta"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -125,23 +211,42 @@ fn damaged_tile_is_detected_and_recomputed() {
     std::fs::write(&tile, &bytes[..bytes.len() - 7]).unwrap();
     std::fs::remove_file(damaged.path().join("label.npy")).unwrap();
     let log = run_ok(damaged.path(), &[]);
-    assert!(log.contains("tile-000003.rec is damaged (truncated"), "{log}");
+    assert!(
+        log.contains("tile-000003.rec is damaged (truncated"),
+        "{log}"
+    );
     assert_same_outputs(whole.path(), damaged.path());
-    assert_eq!(std::fs::read(&tile).unwrap().len(), bytes.len(), "rewritten whole");
+    assert_eq!(
+        std::fs::read(&tile).unwrap().len(),
+        bytes.len(),
+        "rewritten whole"
+    );
 }
 
 #[test]
 fn resume_with_a_changed_setting_is_refused_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     run_ok(dir.path(), &["--shard", "0/6"]);
-    let out = map_cmd(dir.path(), &["--shard", "0/6", "--samples", "32"]).output().unwrap();
+    let out = map_cmd(dir.path(), &["--shard", "0/6", "--samples", "32"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("plan.samples: 64 vs 32"), "{err}");
-    let out = map_cmd(dir.path(), &["--shard", "0/6", "--model", "fitted"]).output().unwrap();
+    assert!(
+        !out.status.success() && err.contains("plan.samples: 64 vs 32"),
+        "{err}"
+    );
+    let out = map_cmd(dir.path(), &["--shard", "0/6", "--model", "fitted"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("spec.model"), "{err}");
     let fresh = tempfile::tempdir().unwrap();
-    let out = map_cmd(&fresh.path().join("none"), &["--resume"]).output().unwrap();
+    let out = map_cmd(&fresh.path().join("none"), &["--resume"])
+        .output()
+        .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("holds no run to resume"), "{err}");
+    assert!(
+        !out.status.success() && err.contains("holds no run to resume"),
+        "{err}"
+    );
 }

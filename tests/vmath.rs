@@ -41,7 +41,9 @@ fn f32_functions_within_stated_bounds() {
         let xf = x as f32;
         let xd = xf as f64;
         let (s, c) = sin_cos_f32(xf);
-        ws = ws.max((s as f64 - xd.sin()).abs()).max((c as f64 - xd.cos()).abs());
+        ws = ws
+            .max((s as f64 - xd.sin()).abs())
+            .max((c as f64 - xd.cos()).abs());
         wt = wt.max((tanh_f32(xf) as f64 - xd.tanh()).abs());
     }
     for x in grid(-80.0, 80.0, 400_001) {

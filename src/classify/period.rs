@@ -58,10 +58,13 @@ pub fn settled_period(samples: &[[f64; 2]], tol: Tolerance) -> Option<u8> {
     let p = detect_period(samples, tol)? as usize;
     let lag_distance = |q: usize, from: usize| {
         (from..from + p).fold([0.0f64; 2], |d, n| {
-            [d[0].max((samples[n + q][0] - samples[n][0]).abs()), d[1].max((samples[n + q][1] - samples[n][1]).abs())]
+            [
+                d[0].max((samples[n + q][0] - samples[n][0]).abs()),
+                d[1].max((samples[n + q][1] - samples[n][1]).abs()),
+            ]
         })
     };
-    let converging = (1..p).filter(|q| p % q == 0).any(|q| {
+    let converging = (1..p).filter(|q| p.is_multiple_of(*q)).any(|q| {
         let (first, last) = (lag_distance(q, 0), lag_distance(q, samples.len() - p - q));
         let shrinks = |k: usize, t: f64| first[k] - last[k] > t.min(SHRINK * first[k]);
         shrinks(0, tol.theta) || shrinks(1, tol.omega)
@@ -98,7 +101,9 @@ mod tests {
         let tol = Tolerance::default();
         assert_eq!(detect_period(&s, tol), Some(3));
         assert_eq!(settled_period(&s, tol), None);
-        let genuine: Vec<[f64; 2]> = (0..64).map(|n| [[0.1, 0.5, -0.3][n % 3], [1.0, 0.0, -1.0][n % 3]]).collect();
+        let genuine: Vec<[f64; 2]> = (0..64)
+            .map(|n| [[0.1, 0.5, -0.3][n % 3], [1.0, 0.0, -1.0][n % 3]])
+            .collect();
         assert_eq!(settled_period(&genuine, tol), Some(3));
     }
 

@@ -70,7 +70,9 @@ impl Window {
     /// The samples, oldest first.
     pub fn chronological(&self) -> Vec<[f64; 2]> {
         let start = (self.head + self.capacity - self.len) % self.capacity;
-        (0..self.len).map(|i| self.samples[(start + i) % self.capacity]).collect()
+        (0..self.len)
+            .map(|i| self.samples[(start + i) % self.capacity])
+            .collect()
     }
 
     /// The period the orbit in the window has settled on, if any (the adaptive stop test).
@@ -103,7 +105,9 @@ impl Window {
         let n = stats.len().max(1) as f64;
         let (lo, hi) = stats
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| (l.min(s.min), h.max(s.max)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
+                (l.min(s.min), h.max(s.max))
+            });
         let lyapunov = if lyapunov && !diverged {
             stats.iter().map(|s| s.log_growth).sum::<f64>() / (n * period_s)
         } else {

@@ -2,11 +2,11 @@
 //! plan and engine.
 
 use super::parse;
-use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 use crate::classify::Tolerance;
 use crate::engine::cpu::Precision;
 use crate::engine::select::{self, Backend, EngineChoice};
 use crate::engine::Engine;
+use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 use crate::integrate::StepsPerPeriod;
 use crate::job::plan::{self, Plan, Transient};
 use crate::model::{Current, CurrentKind, Params, TorqueModel};
@@ -107,7 +107,10 @@ impl PlanArgs {
     /// The Plan, with the step settings of `dynamics`.
     pub fn plan(&self, dynamics: &DynamicsArgs) -> Result<Plan> {
         if self.samples < 2 {
-            anyhow::bail!("--samples {} is too few: expected at least 2 (and 20 to test periods up to 10)", self.samples);
+            anyhow::bail!(
+                "--samples {} is too few: expected at least 2 (and 20 to test periods up to 10)",
+                self.samples
+            );
         }
         if self.samples < 2 * crate::classify::MAX_PERIOD as u32 {
             eprintln!(
@@ -118,7 +121,12 @@ impl PlanArgs {
         }
         let transient = match self.transient {
             Some(p) => Transient::Fixed {
-                periods: u32::try_from(p).map_err(|_| anyhow::anyhow!("--transient {p} is too large: expected at most {}", u32::MAX))?,
+                periods: u32::try_from(p).map_err(|_| {
+                    anyhow::anyhow!(
+                        "--transient {p} is too large: expected at most {}",
+                        u32::MAX
+                    )
+                })?,
             },
             None => {
                 if self.max_periods < self.min_periods {
@@ -141,7 +149,10 @@ impl PlanArgs {
             min_steps: dynamics.min_steps,
             transient,
             samples: self.samples,
-            tol: Tolerance { theta: self.tol_theta, omega: self.tol_omega },
+            tol: Tolerance {
+                theta: self.tol_theta,
+                omega: self.tol_omega,
+            },
             lyapunov: self.lyapunov,
         })
     }

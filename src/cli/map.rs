@@ -52,14 +52,21 @@ pub struct MapCmd {
 fn available_memory() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
+    line.split_whitespace()
+        .nth(1)?
+        .parse::<u64>()
+        .ok()
+        .map(|kb| kb * 1024)
 }
 
 impl MapCmd {
     /// Computes the map (tile by tile, into a run directory under `--out`) and writes its outputs.
     pub fn run(&self) -> Result<()> {
         if self.f.min <= 0.0 {
-            bail!("--f minimum {} is invalid: expected frequencies > 0 Hz", self.f.min);
+            bail!(
+                "--f minimum {} is invalid: expected frequencies > 0 Hz",
+                self.f.min
+            );
         }
         if self.dynamics.current == crate::model::CurrentKind::Dc {
             bail!("--current dc has no forcing period to map: expected sine or square");
@@ -89,12 +96,25 @@ impl MapCmd {
         let plan = self.plan.plan(&self.dynamics)?;
         let engine = self.engine.engine()?;
         io::atomic::prepare_dir(&self.out)?;
-        let tile = self.tiles.tile.map_or_else(|| engine.tile_size(), |t| t as usize);
+        let tile = self
+            .tiles
+            .tile
+            .map_or_else(|| engine.tile_size(), |t| t as usize);
         let tiling = Tiling::blocks(self.im.n, self.f.n, tile, MAX_BLOCK_ROWS);
-        let manifest = Manifest::new("map", json!(spec), json!(plan), self.engine.identity(), tiling, self.tiles.shard);
+        let manifest = Manifest::new(
+            "map",
+            json!(spec),
+            json!(plan),
+            self.engine.identity(),
+            tiling,
+            self.tiles.shard,
+        );
         let store = RunDir::open(&self.out, manifest, self.tiles.resume)?;
         let tiles = self.tiles.shard.tiles(tiling.count());
-        let shard_cells: u64 = tiles.iter().map(|&t| tiling.instances(t).len() as u64).sum();
+        let shard_cells: u64 = tiles
+            .iter()
+            .map(|&t| tiling.instances(t).len() as u64)
+            .sum();
         let bar = Bar::new(shard_cells, "cells", self.engine.quiet);
         let started = Instant::now();
         let run = TiledRun {
@@ -126,9 +146,24 @@ impl MapCmd {
         settings["threads"] = json!(self.engine.threads);
         settings["tiling"] = json!(tiling);
         settings["resumed_tiles"] = json!(outcome.resumed);
-        let load = |t: usize, n: usize| store.load_tile(t, n).ok_or_else(|| anyhow::anyhow!("tile {t} vanished from {}", self.out.display()));
-        let bands = TileBands { tiling, load: &load };
-        let summary = write_outputs(&self.out, &spec, &plan, &bands, wall_s, &engine.describe(), settings)?;
+        let load = |t: usize, n: usize| {
+            store
+                .load_tile(t, n)
+                .ok_or_else(|| anyhow::anyhow!("tile {t} vanished from {}", self.out.display()))
+        };
+        let bands = TileBands {
+            tiling,
+            load: &load,
+        };
+        let summary = write_outputs(
+            &self.out,
+            &spec,
+            &plan,
+            &bands,
+            wall_s,
+            &engine.describe(),
+            settings,
+        )?;
         if !self.engine.quiet {
             report(&summary, outcome.resumed);
         }
@@ -153,7 +188,11 @@ pub fn report(map: &MapSummary, resumed: usize) {
         map.wall_s,
         map.rate(),
         map.engine,
-        if resumed > 0 { format!(", {resumed} tiles resumed") } else { String::new() },
+        if resumed > 0 {
+            format!(", {resumed} tiles resumed")
+        } else {
+            String::new()
+        },
         shares.join(", ")
     );
 }

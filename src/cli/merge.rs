@@ -28,7 +28,11 @@ impl MergeCmd {
     /// Checks that the shards belong to one job and cover it, then writes the map's outputs.
     pub fn run(&self) -> Result<()> {
         let started = Instant::now();
-        let runs = self.dirs.iter().map(|d| RunDir::existing(d)).collect::<Result<Vec<_>>>()?;
+        let runs = self
+            .dirs
+            .iter()
+            .map(|d| RunDir::existing(d))
+            .collect::<Result<Vec<_>>>()?;
         let first = &runs[0].manifest;
         for r in &runs[1..] {
             if let Some(diff) = first_difference(&first.identity, &r.manifest.identity, "") {
@@ -49,13 +53,23 @@ impl MergeCmd {
             }
         }
         if first.kind() != "map" {
-            bail!("merge assembles maps; {} holds a '{}' run", self.dirs[0].display(), first.kind());
+            bail!(
+                "merge assembles maps; {} holds a '{}' run",
+                self.dirs[0].display(),
+                first.kind()
+            );
         }
-        let spec: MapSpec = serde_json::from_value(first.identity["spec"].clone()).context("manifest spec")?;
-        let plan: Plan = serde_json::from_value(first.identity["plan"].clone()).context("manifest plan")?;
+        let spec: MapSpec =
+            serde_json::from_value(first.identity["spec"].clone()).context("manifest spec")?;
+        let plan: Plan =
+            serde_json::from_value(first.identity["plan"].clone()).context("manifest plan")?;
         let tiling = first.tiling;
         let missing: Vec<usize> = (0..tiling.count())
-            .filter(|&t| !runs.iter().any(|r| r.load_tile(t, tiling.instances(t).len()).is_some()))
+            .filter(|&t| {
+                !runs
+                    .iter()
+                    .any(|r| r.load_tile(t, tiling.instances(t).len()).is_some())
+            })
             .collect();
         if !missing.is_empty() {
             let shards: BTreeSet<usize> = missing.iter().map(|t| t % first.shard.count).collect();
@@ -72,15 +86,28 @@ impl MergeCmd {
         }
         crate::io::atomic::prepare_dir(&self.out)?;
         let load = |t: usize, n: usize| {
-            runs.iter().find_map(|r| r.load_tile(t, n)).ok_or_else(|| anyhow::anyhow!("tile {t} vanished during the merge"))
+            runs.iter()
+                .find_map(|r| r.load_tile(t, n))
+                .ok_or_else(|| anyhow::anyhow!("tile {t} vanished during the merge"))
         };
         let engine = first.identity["engine"].to_string();
         let mut settings = spec.settings();
         settings["engine"] = first.identity["engine"].clone();
         settings["tiling"] = json!(tiling);
         settings["merged_from"] = json!(self.dirs);
-        let bands = TileBands { tiling, load: &load };
-        let summary = write_outputs(&self.out, &spec, &plan, &bands, started.elapsed().as_secs_f64(), &engine, settings)?;
+        let bands = TileBands {
+            tiling,
+            load: &load,
+        };
+        let summary = write_outputs(
+            &self.out,
+            &spec,
+            &plan,
+            &bands,
+            started.elapsed().as_secs_f64(),
+            &engine,
+            settings,
+        )?;
         if !self.quiet {
             super::map::report(&summary, 0);
         }

@@ -1,10 +1,10 @@
 //! The command line: one module per subcommand, each a clap `Args` struct with a `run`.
 
 pub mod common;
-pub mod map;
-pub mod merge;
 pub mod convert;
 pub mod hb;
+pub mod map;
+pub mod merge;
 pub mod paper;
 pub mod params_cmd;
 pub mod parse;

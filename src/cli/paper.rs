@@ -39,7 +39,11 @@ struct Panel {
 }
 
 fn panel(name: &str, args: &str, file: &'static str) -> Panel {
-    Panel { name: name.to_string(), args: args.split_whitespace().map(str::to_string).collect(), file }
+    Panel {
+        name: name.to_string(),
+        args: args.split_whitespace().map(str::to_string).collect(),
+        file,
+    }
 }
 
 fn figures(full: bool, backend: &str) -> Vec<Figure> {
@@ -152,11 +156,20 @@ fn run_command(args: &[String], dir: &Path) -> Result<()> {
     let argv = std::iter::once("magpend".to_string())
         .chain(args.iter().cloned())
         .chain(["--out".to_string(), dir.display().to_string()]);
-    Cli::try_parse_from(argv).map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad arguments")))?.run()
+    Cli::try_parse_from(argv)
+        .map_err(|e| {
+            anyhow::anyhow!(
+                "{}",
+                e.to_string().lines().next().unwrap_or("bad arguments")
+            )
+        })?
+        .run()
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 impl PaperCmd {
@@ -180,18 +193,27 @@ impl PaperCmd {
             let mut caption = format!("{}: {}\n", fig.id, fig.caption);
             for p in &fig.panels {
                 let dir = work.join(&p.name);
-                run_command(&p.args, &dir).with_context(|| format!("{} (magpend {})", p.name, p.args.join(" ")))?;
+                run_command(&p.args, &dir)
+                    .with_context(|| format!("{} (magpend {})", p.name, p.args.join(" ")))?;
                 let png = format!("{}.png", p.name);
-                std::fs::copy(dir.join(p.file), self.out.join(&png)).with_context(|| format!("copying {} of {}", p.file, p.name))?;
+                std::fs::copy(dir.join(p.file), self.out.join(&png))
+                    .with_context(|| format!("copying {} of {}", p.file, p.name))?;
                 let command = format!("magpend {} --out runs/{}", p.args.join(" "), p.name);
                 writeln!(caption, "{png}: {command}")?;
                 writeln!(html, "<figure style=\"display:inline-block;width:49%;margin:0\"><img src=\"{png}\" style=\"max-width:100%\"><figcaption><code>{}</code></figcaption></figure>", escape(&command))?;
             }
-            crate::io::atomic::write_atomic(&self.out.join(format!("{}.txt", fig.id)), caption.as_bytes())?;
+            crate::io::atomic::write_atomic(
+                &self.out.join(format!("{}.txt", fig.id)),
+                caption.as_bytes(),
+            )?;
         }
         writeln!(html, "</body></html>")?;
         crate::io::atomic::write_atomic(&self.out.join("index.html"), html.as_bytes())?;
-        println!("wrote {} ({mode}): open {}", self.out.display(), self.out.join("index.html").display());
+        println!(
+            "wrote {} ({mode}): open {}",
+            self.out.display(),
+            self.out.join("index.html").display()
+        );
         Ok(())
     }
 }

@@ -17,7 +17,11 @@ impl Bar {
     pub fn new(total: u64, what: &str, quiet: bool) -> Self {
         let bar = ProgressBar::with_draw_target(
             Some(total),
-            if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
+            if quiet {
+                ProgressDrawTarget::hidden()
+            } else {
+                ProgressDrawTarget::stderr()
+            },
         );
         bar.set_style(
             ProgressStyle::with_template(&format!(
@@ -26,7 +30,11 @@ impl Bar {
             .expect("valid template")
             .progress_chars("=> "),
         );
-        Bar { bar, steps: AtomicU64::new(0), started: Instant::now() }
+        Bar {
+            bar,
+            steps: AtomicU64::new(0),
+            started: Instant::now(),
+        }
     }
 
     /// Clears the bar.
@@ -40,6 +48,7 @@ impl Progress for Bar {
         let total = self.steps.fetch_add(steps, Ordering::Relaxed) + steps;
         self.bar.inc(instances);
         let secs = self.started.elapsed().as_secs_f64().max(1e-9);
-        self.bar.set_message(format!("{:.2e} instance-steps/s", total as f64 / secs));
+        self.bar
+            .set_message(format!("{:.2e} instance-steps/s", total as f64 / secs));
     }
 }

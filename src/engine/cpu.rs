@@ -18,7 +18,9 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 
 /// Floating-point precision of the CPU engine.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Precision {
     /// Double precision: the reference.
@@ -71,7 +73,13 @@ impl Engine for CpuEngine {
         2 * self.pool.current_num_threads() * GROUP_LANES_FACTOR * lanes
     }
 
-    fn run(&self, job: &Job, plan: &Plan, range: Range<usize>, progress: &dyn Progress) -> Result<Vec<Record>> {
+    fn run(
+        &self,
+        job: &Job,
+        plan: &Plan,
+        range: Range<usize>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Record>> {
         let lanes = match self.precision {
             Precision::F64 => 8,
             Precision::F32 => 16,
@@ -79,7 +87,9 @@ impl Engine for CpuEngine {
         // Group by frequency (bit pattern: f > 0 orders numerically), then cut into chunks.
         let mut by_f: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
         for i in range.clone() {
-            by_f.entry(job.instances[i].f.to_bits()).or_default().push(i);
+            by_f.entry(job.instances[i].f.to_bits())
+                .or_default()
+                .push(i);
         }
         let chunk = lanes * GROUP_LANES_FACTOR;
         let tasks: Vec<(f64, &[usize])> = by_f
@@ -96,7 +106,10 @@ impl Engine for CpuEngine {
         for (i, r) in results.into_iter().flatten() {
             out[i - range.start] = Some(r);
         }
-        Ok(out.into_iter().map(|r| r.expect("every instance ran")).collect())
+        Ok(out
+            .into_iter()
+            .map(|r| r.expect("every instance ran"))
+            .collect())
     }
 }
 
@@ -162,8 +175,21 @@ macro_rules! lane_vec {
 lane_vec!(f64);
 lane_vec!(f32);
 
-fn run_group(precision: Precision, job: &Job, plan: &Plan, f: f64, idx: &[usize], progress: &dyn Progress) -> Vec<(usize, Record)> {
-    let args = GroupArgs { job, plan, f, idx, progress };
+fn run_group(
+    precision: Precision,
+    job: &Job,
+    plan: &Plan,
+    f: f64,
+    idx: &[usize],
+    progress: &dyn Progress,
+) -> Vec<(usize, Record)> {
+    let args = GroupArgs {
+        job,
+        plan,
+        f,
+        idx,
+        progress,
+    };
     with_torque_law!(job.model, L => match (precision, plan.lyapunov) {
         (Precision::F64, false) => dispatch::<Lanes<f64, 8>, L, false>(&args),
         (Precision::F64, true) => dispatch::<Lanes<f64, 8>, L, true>(&args),
@@ -197,13 +223,17 @@ fn dispatch<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(u
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn group_avx512<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usize, Record)> {
+unsafe fn group_avx512<V: LaneVec, L: TorqueLaw, const LYAP: bool>(
+    a: &GroupArgs,
+) -> Vec<(usize, Record)> {
     group::<V, L, LYAP>(a)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn group_avx2<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usize, Record)> {
+unsafe fn group_avx2<V: LaneVec, L: TorqueLaw, const LYAP: bool>(
+    a: &GroupArgs,
+) -> Vec<(usize, Record)> {
     group::<V, L, LYAP>(a)
 }
 
@@ -226,7 +256,11 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
     let schedule = plan.schedule(a.f);
     let co = Coeffs::<V>::new(&job.params);
     // Unit current at the three stages of every step, shared by all lanes.
-    let unit = Current { kind: job.current, amplitude: 1.0, duty: job.duty };
+    let unit = Current {
+        kind: job.current,
+        amplitude: 1.0,
+        duty: job.duty,
+    };
     let table: Vec<[f64; 3]> = (0..n).map(|k| unit.stage_values(k, n)).collect();
 
     let w = V::WIDTH;
@@ -235,7 +269,11 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
     let mut slots: Vec<Option<Slot>> = (0..w).map(|_| None).collect();
     let mut next = 0;
     let mut out = Vec::with_capacity(a.idx.len());
-    let load = |lane: usize, x: &mut [V; 4], amp: &mut V, slots: &mut Vec<Option<Slot>>, next: &mut usize| {
+    let load = |lane: usize,
+                x: &mut [V; 4],
+                amp: &mut V,
+                slots: &mut Vec<Option<Slot>>,
+                next: &mut usize| {
         if *next < a.idx.len() {
             let i = a.idx[*next];
             *next += 1;
@@ -252,7 +290,12 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
                 }
                 None => Window::new(plan.samples as usize),
             };
-            slots[lane] = Some(Slot { instance: i, periods: 0, window, tangent: INITIAL_TANGENT });
+            slots[lane] = Some(Slot {
+                instance: i,
+                periods: 0,
+                window,
+                tangent: INITIAL_TANGENT,
+            });
         } else {
             slots[lane] = None;
             for v in x.iter_mut() {
@@ -287,7 +330,9 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
         }
         let mean = sum * inv_n;
         for lane in 0..w {
-            let Some(slot) = slots[lane].as_mut() else { continue };
+            let Some(slot) = slots[lane].as_mut() else {
+                continue;
+            };
             slot.periods += 1;
             let state = [x[0].get(lane), x[1].get(lane)];
             let diverged = !(state[0].abs() <= THETA_BOUND && state[1].abs() <= OMEGA_BOUND);
@@ -302,14 +347,23 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
             };
             slot.window.push(
                 state,
-                PeriodStats { min: lo.get(lane), max: hi.get(lane), mean: mean.get(lane), log_growth },
+                PeriodStats {
+                    min: lo.get(lane),
+                    max: hi.get(lane),
+                    mean: mean.get(lane),
+                    log_growth,
+                },
             );
             let p = slot.periods;
             let stop = diverged
                 || p >= schedule.last
-                || (Plan::is_check(&schedule, p) && slot.window.is_full() && slot.window.settled(plan.tol).is_some());
+                || (Plan::is_check(&schedule, p)
+                    && slot.window.is_full()
+                    && slot.window.settled(plan.tol).is_some());
             if stop {
-                let record = slot.window.record(plan.tol, p, period_s, state, diverged, LYAP);
+                let record = slot
+                    .window
+                    .record(plan.tol, p, period_s, state, diverged, LYAP);
                 out.push((slot.instance, record));
                 a.progress.done(1, p as u64 * n as u64);
                 load(lane, &mut x, &mut amp, &mut slots, &mut next);

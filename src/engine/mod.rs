@@ -39,11 +39,22 @@ pub trait Engine: Sync {
     /// Instances per tile this engine prefers.
     fn tile_size(&self) -> usize;
     /// Records of `job.instances[range]`, in order.
-    fn run(&self, job: &Job, plan: &Plan, range: Range<usize>, progress: &dyn Progress) -> Result<Vec<Record>>;
+    fn run(
+        &self,
+        job: &Job,
+        plan: &Plan,
+        range: Range<usize>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Record>>;
 }
 
 /// Runs the whole job tile by tile.
-pub fn run_job(engine: &dyn Engine, job: &Job, plan: &Plan, progress: &dyn Progress) -> Result<Vec<Record>> {
+pub fn run_job(
+    engine: &dyn Engine,
+    job: &Job,
+    plan: &Plan,
+    progress: &dyn Progress,
+) -> Result<Vec<Record>> {
     let n = job.instances.len();
     let tile = engine.tile_size().max(1);
     let mut out = Vec::with_capacity(n);

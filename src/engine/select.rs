@@ -5,7 +5,9 @@ use super::Engine;
 use anyhow::Result;
 
 /// The compute backend of a command that integrates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// The CPU engine (SIMD lanes on all cores; f64 reference or f32).

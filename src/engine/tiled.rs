@@ -52,9 +52,22 @@ pub struct TiledRecords {
 impl TiledRun<'_> {
     /// Runs the tiles under `plan`; `tile_job(indices)` is the job of the instances of one tile
     /// (so a map never holds all its instances at once).
-    pub fn run(&self, tile_job: &dyn Fn(&[usize]) -> Job, plan: &Plan, progress: &dyn Progress) -> Result<TiledRecords> {
-        let slots = if self.store.is_some() { 0 } else { self.tiling.total() };
-        let mut out = TiledRecords { records: vec![None; slots], resumed: 0, fallback_tiles: 0 };
+    pub fn run(
+        &self,
+        tile_job: &dyn Fn(&[usize]) -> Job,
+        plan: &Plan,
+        progress: &dyn Progress,
+    ) -> Result<TiledRecords> {
+        let slots = if self.store.is_some() {
+            0
+        } else {
+            self.tiling.total()
+        };
+        let mut out = TiledRecords {
+            records: vec![None; slots],
+            resumed: 0,
+            fallback_tiles: 0,
+        };
         let mut engine = self.engine;
         let mut on_fallback = false;
         for (done, &t) in self.tiles.iter().enumerate() {
@@ -71,7 +84,10 @@ impl TiledRun<'_> {
                         return Err(Interrupted {
                             done,
                             total: self.tiles.len(),
-                            dir: self.store.map(|s| s.dir().display().to_string()).unwrap_or_default(),
+                            dir: self
+                                .store
+                                .map(|s| s.dir().display().to_string())
+                                .unwrap_or_default(),
                         }
                         .into());
                     }
@@ -80,7 +96,10 @@ impl TiledRun<'_> {
                     let r = match engine.run(&sub, plan, 0..n, progress) {
                         Ok(r) => r,
                         Err(first) => {
-                            eprintln!("warning: tile {t} failed on {} ({first:#}): retrying once", engine.describe());
+                            eprintln!(
+                                "warning: tile {t} failed on {} ({first:#}): retrying once",
+                                engine.describe()
+                            );
                             match (engine.run(&sub, plan, 0..n, progress), self.fallback) {
                                 (Ok(r), _) => r,
                                 (Err(e), Some(fb)) if !on_fallback => {
@@ -89,7 +108,9 @@ impl TiledRun<'_> {
                                     on_fallback = true;
                                     engine.run(&sub, plan, 0..n, progress)?
                                 }
-                                (Err(e), _) => return Err(e.context(format!("tile {t} failed twice"))),
+                                (Err(e), _) => {
+                                    return Err(e.context(format!("tile {t} failed twice")))
+                                }
                             }
                         }
                     };

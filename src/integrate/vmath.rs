@@ -16,13 +16,13 @@ const SIN_C: [f64; 6] = [
     1.589_623_015_765_465_7e-10,
     -2.505_074_776_285_780_7e-8,
     2.755_731_362_138_572_5e-6,
-    -1.984_126_982_958_953_9e-4,
+    -1.984_126_982_958_954e-4,
     8.333_333_333_322_118e-3,
-    -1.666_666_666_666_663_1e-1,
+    -1.666_666_666_666_663e-1,
 ];
 const COS_C: [f64; 6] = [
     -1.135_853_652_138_768_2e-11,
-    2.087_570_084_197_473_2e-9,
+    2.087_570_084_197_473e-9,
     -2.755_731_417_929_674e-7,
     2.480_158_728_885_170_5e-5,
     -1.388_888_888_887_305_6e-3,
@@ -36,9 +36,14 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let r = ((x - q * PIO2_1) - q * PIO2_2) - q * PIO2_3;
     let j = q as i32;
     let z = r * r;
-    let s = r + r * z * (((((SIN_C[0] * z + SIN_C[1]) * z + SIN_C[2]) * z + SIN_C[3]) * z + SIN_C[4]) * z + SIN_C[5]);
+    let s = r + r
+        * z
+        * (((((SIN_C[0] * z + SIN_C[1]) * z + SIN_C[2]) * z + SIN_C[3]) * z + SIN_C[4]) * z
+            + SIN_C[5]);
     let c = 1.0 - 0.5 * z
-        + z * z * (((((COS_C[0] * z + COS_C[1]) * z + COS_C[2]) * z + COS_C[3]) * z + COS_C[4]) * z + COS_C[5]);
+        + z * z
+            * (((((COS_C[0] * z + COS_C[1]) * z + COS_C[2]) * z + COS_C[3]) * z + COS_C[4]) * z
+                + COS_C[5]);
     let swap = j & 1 != 0;
     let (s1, c1) = (if swap { c } else { s }, if swap { s } else { c });
     let sin = if j & 2 != 0 { -s1 } else { s1 };
@@ -46,7 +51,7 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     (sin, cos)
 }
 
-const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+const LN2_HI: f64 = 6.931_471_803_691_238e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
 
@@ -93,8 +98,8 @@ pub fn tanh_f64(x: f64) -> f64 {
 
 // f32: Cephes sinf/cosf coefficients on [−π/4, π/4].
 const PIO2_1F: f32 = 1.570_312_5;
-const PIO2_2F: f32 = 4.837_512_969_970_703e-4;
-const PIO2_3F: f32 = 7.549_789_954_891_8e-8;
+const PIO2_2F: f32 = 4.837_513e-4;
+const PIO2_3F: f32 = 7.549_79e-8;
 
 /// `(sin x, cos x)` in f32.
 #[inline(always)]
@@ -103,7 +108,7 @@ pub fn sin_cos_f32(x: f32) -> (f32, f32) {
     let r = ((x - q * PIO2_1F) - q * PIO2_2F) - q * PIO2_3F;
     let j = q as i32;
     let z = r * r;
-    let s = r + r * z * ((-1.951_529_6e-4 * z + 8.332_160_9e-3) * z - 1.666_665_5e-1);
+    let s = r + r * z * ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1);
     let c = 1.0 - 0.5 * z + z * z * ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2);
     let swap = j & 1 != 0;
     let (s1, c1) = (if swap { c } else { s }, if swap { s } else { c });
@@ -119,7 +124,15 @@ pub fn exp_f32(x: f32) -> f32 {
     let k = (x * std::f32::consts::LOG2_E).round_ties_even();
     let r = (x - k * 0.693_359_4) + k * 2.121_944_4e-4;
     let mut p: f32 = 1.0 / 5040.0;
-    for c in [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
+    for c in [
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
         p = p * r + c;
     }
     p * f32::from_bits((((k as i32) + 127) as u32) << 23)

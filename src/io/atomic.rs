@@ -61,14 +61,20 @@ impl AtomicFile {
     /// Starts writing `path`.
     pub fn create(path: &Path) -> Result<Self> {
         let tmp = temp_name(path);
-        let file = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
-        Ok(AtomicFile { path: path.to_path_buf(), tmp, writer: Some(std::io::BufWriter::new(file)) })
+        let file = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            tmp,
+            writer: Some(std::io::BufWriter::new(file)),
+        })
     }
 
     /// Appends bytes.
     pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
         let w = self.writer.as_mut().expect("open until committed");
-        w.write_all(bytes).with_context(|| format!("cannot write {}", self.path.display()))
+        w.write_all(bytes)
+            .with_context(|| format!("cannot write {}", self.path.display()))
     }
 
     /// Flushes, syncs and renames the file into place.

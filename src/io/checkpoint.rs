@@ -26,7 +26,14 @@ pub struct Manifest {
 
 impl Manifest {
     /// A manifest for a product of `kind` with its `spec`, `plan` and `engine` identity.
-    pub fn new(kind: &str, spec: Value, plan: Value, engine: Value, tiling: Tiling, shard: Shard) -> Self {
+    pub fn new(
+        kind: &str,
+        spec: Value,
+        plan: Value,
+        engine: Value,
+        tiling: Tiling,
+        shard: Shard,
+    ) -> Self {
         Manifest {
             magpend_version: env!("CARGO_PKG_VERSION").to_string(),
             identity: serde_json::json!({"kind": kind, "spec": spec, "plan": plan, "engine": engine, "tiling": tiling}),
@@ -49,8 +56,16 @@ pub fn first_difference(a: &Value, b: &Value, path: &str) -> Option<String> {
             keys.sort();
             keys.dedup();
             keys.into_iter().find_map(|k| {
-                let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
-                first_difference(x.get(k).unwrap_or(&Value::Null), y.get(k).unwrap_or(&Value::Null), &p)
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                first_difference(
+                    x.get(k).unwrap_or(&Value::Null),
+                    y.get(k).unwrap_or(&Value::Null),
+                    &p,
+                )
             })
         }
         _ if a == b => None,
@@ -64,7 +79,9 @@ const HEADER_BYTES: usize = 8 + 3 * 8;
 
 /// FNV-1a, 64 bits.
 fn checksum(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 fn encode(tile: usize, records: &[Record]) -> Vec<u8> {
@@ -72,7 +89,15 @@ fn encode(tile: usize, records: &[Record]) -> Vec<u8> {
     for r in records {
         payload.push(r.label as u8);
         payload.extend_from_slice(&r.periods.to_le_bytes());
-        for v in [r.mean_theta, r.amplitude, r.lyapunov, r.final_state[0], r.final_state[1], r.poincare[0], r.poincare[1]] {
+        for v in [
+            r.mean_theta,
+            r.amplitude,
+            r.lyapunov,
+            r.final_state[0],
+            r.final_state[1],
+            r.poincare[0],
+            r.poincare[1],
+        ] {
             payload.extend_from_slice(&v.to_le_bytes());
         }
     }
@@ -92,11 +117,19 @@ fn decode(bytes: &[u8], tile: usize, count: usize) -> Result<Vec<Record>, String
         return Err("not a magpend tile file".into());
     }
     if u64_at(8) != tile as u64 || u64_at(16) != count as u64 {
-        return Err(format!("holds tile {} with {} records, expected tile {tile} with {count}", u64_at(8), u64_at(16)));
+        return Err(format!(
+            "holds tile {} with {} records, expected tile {tile} with {count}",
+            u64_at(8),
+            u64_at(16)
+        ));
     }
     let payload = &bytes[HEADER_BYTES..];
     if payload.len() != count * RECORD_BYTES {
-        return Err(format!("truncated: {} payload bytes, expected {}", payload.len(), count * RECORD_BYTES));
+        return Err(format!(
+            "truncated: {} payload bytes, expected {}",
+            payload.len(),
+            count * RECORD_BYTES
+        ));
     }
     if checksum(payload) != u64_at(24) {
         return Err("checksum mismatch".into());
@@ -104,7 +137,9 @@ fn decode(bytes: &[u8], tile: usize, count: usize) -> Result<Vec<Record>, String
     Ok(payload
         .chunks_exact(RECORD_BYTES)
         .map(|c| {
-            let f = |i: usize| f64::from_le_bytes(c[5 + 8 * i..13 + 8 * i].try_into().expect("8 bytes"));
+            let f = |i: usize| {
+                f64::from_le_bytes(c[5 + 8 * i..13 + 8 * i].try_into().expect("8 bytes"))
+            };
             Record {
                 label: c[0] as i8,
                 periods: u32::from_le_bytes(c[1..5].try_into().expect("4 bytes")),
@@ -154,25 +189,38 @@ impl RunDir {
             }
         } else {
             if resume {
-                bail!("--resume: {} holds no run to resume (no {MANIFEST})", dir.display());
+                bail!(
+                    "--resume: {} holds no run to resume (no {MANIFEST})",
+                    dir.display()
+                );
             }
-            std::fs::create_dir_all(dir.join("tiles")).with_context(|| format!("cannot create {}/tiles", dir.display()))?;
+            std::fs::create_dir_all(dir.join("tiles"))
+                .with_context(|| format!("cannot create {}/tiles", dir.display()))?;
             write_atomic(&path, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
         }
-        std::fs::create_dir_all(dir.join("tiles")).with_context(|| format!("cannot create {}/tiles", dir.display()))?;
-        Ok(RunDir { dir: dir.to_path_buf(), manifest })
+        std::fs::create_dir_all(dir.join("tiles"))
+            .with_context(|| format!("cannot create {}/tiles", dir.display()))?;
+        Ok(RunDir {
+            dir: dir.to_path_buf(),
+            manifest,
+        })
     }
 
     /// Reads the manifest of the run in `dir`.
     pub fn read_manifest(dir: &Path) -> Result<Manifest> {
         let path = dir.join(MANIFEST);
-        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("{} is not a magpend manifest", path.display()))
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a magpend manifest", path.display()))
     }
 
     /// Opens an existing run read-only (for `merge`).
     pub fn existing(dir: &Path) -> Result<Self> {
-        Ok(RunDir { dir: dir.to_path_buf(), manifest: Self::read_manifest(dir)? })
+        Ok(RunDir {
+            dir: dir.to_path_buf(),
+            manifest: Self::read_manifest(dir)?,
+        })
     }
 
     /// The directory.
@@ -192,7 +240,10 @@ impl RunDir {
         match decode(&bytes, tile, count) {
             Ok(records) => Some(records),
             Err(why) => {
-                eprintln!("warning: {} is damaged ({why}): recomputing it", path.display());
+                eprintln!(
+                    "warning: {} is damaged ({why}): recomputing it",
+                    path.display()
+                );
                 None
             }
         }
@@ -228,7 +279,9 @@ mod tests {
         for (a, b) in recs.iter().zip(&back) {
             assert_eq!(format!("{a:?}"), format!("{b:?}"));
         }
-        assert!(decode(&bytes[..bytes.len() - 3], 5, 13).unwrap_err().contains("truncated"));
+        assert!(decode(&bytes[..bytes.len() - 3], 5, 13)
+            .unwrap_err()
+            .contains("truncated"));
         assert!(decode(&bytes, 6, 13).is_err());
         let mut flipped = bytes.clone();
         flipped[HEADER_BYTES + 20] ^= 1;
@@ -239,7 +292,10 @@ mod tests {
     fn first_difference_names_the_setting() {
         let a = serde_json::json!({"plan": {"samples": 64, "tol": {"theta": 1e-4}}, "kind": "map"});
         let b = serde_json::json!({"plan": {"samples": 32, "tol": {"theta": 1e-4}}, "kind": "map"});
-        assert_eq!(first_difference(&a, &b, "").unwrap(), "plan.samples: 64 vs 32");
+        assert_eq!(
+            first_difference(&a, &b, "").unwrap(),
+            "plan.samples: 64 vs 32"
+        );
         assert_eq!(first_difference(&a, &a, ""), None);
     }
 }

@@ -20,7 +20,11 @@ pub fn write_table(
 }
 
 /// Writes `header` and rows of already formatted cells to `path`.
-pub fn write_rows(path: &Path, header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> Result<()> {
+pub fn write_rows(
+    path: &Path,
+    header: &[&str],
+    rows: impl Iterator<Item = Vec<String>>,
+) -> Result<()> {
     super::atomic::write_atomic_with(path, |w| {
         writeln!(w, "{}", header.join(","))?;
         for row in rows {

@@ -84,7 +84,12 @@ impl<T: NpyElement> NpyStream<T> {
     pub fn create(path: &Path, shape: &[usize]) -> Result<Self> {
         let mut file = super::atomic::AtomicFile::create(path)?;
         file.write(&header::<T>(shape))?;
-        Ok(NpyStream { file, left: shape.iter().product(), buf: Vec::new(), _t: std::marker::PhantomData })
+        Ok(NpyStream {
+            file,
+            left: shape.iter().product(),
+            buf: Vec::new(),
+            _t: std::marker::PhantomData,
+        })
     }
 
     /// Appends the next elements.
@@ -94,7 +99,11 @@ impl<T: NpyElement> NpyStream<T> {
             x.push_le(&mut self.buf);
         }
         let n = self.buf.len() / std::mem::size_of::<T>();
-        anyhow::ensure!(n <= self.left, "npy stream: {} elements past the end", n - self.left);
+        anyhow::ensure!(
+            n <= self.left,
+            "npy stream: {} elements past the end",
+            n - self.left
+        );
         self.left -= n;
         self.file.write(&self.buf)
     }
@@ -124,7 +133,10 @@ mod tests {
         s.append([1.0, 2.0]).unwrap();
         s.append([3.0, 4.0, 5.0, 6.0]).unwrap();
         s.finish().unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), encode(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &[2, 3]));
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            encode(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &[2, 3])
+        );
         let mut short = NpyStream::<i8>::create(&dir.join("b.npy"), &[4]).unwrap();
         short.append([1i8]).unwrap();
         assert!(short.finish().is_err());

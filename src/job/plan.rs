@@ -123,6 +123,6 @@ impl Plan {
 
     /// Whether an instance at period count `n` (periods done) should be tested now.
     pub fn is_check(s: &Schedule, n: u32) -> bool {
-        s.check_every > 0 && n >= s.first_check && (n - s.first_check) % s.check_every == 0
+        s.check_every > 0 && n >= s.first_check && (n - s.first_check).is_multiple_of(s.check_every)
     }
 }

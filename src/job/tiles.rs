@@ -35,22 +35,39 @@ impl Tiling {
     pub fn blocks(rows: usize, cols: usize, target: usize, max_rows: usize) -> Self {
         let block_rows = rows.clamp(1, max_rows.max(1));
         let block_cols = (target.max(1) / block_rows).clamp(1, cols.max(1));
-        Tiling::Blocks { rows, cols, block_rows, block_cols }
+        Tiling::Blocks {
+            rows,
+            cols,
+            block_rows,
+            block_cols,
+        }
     }
 
     /// Number of tiles.
     pub fn count(&self) -> usize {
         match *self {
             Tiling::Linear { instances, size } => instances.div_ceil(size.max(1)),
-            Tiling::Blocks { rows, cols, block_rows, block_cols } => rows.div_ceil(block_rows) * cols.div_ceil(block_cols),
+            Tiling::Blocks {
+                rows,
+                cols,
+                block_rows,
+                block_cols,
+            } => rows.div_ceil(block_rows) * cols.div_ceil(block_cols),
         }
     }
 
     /// The instance indices of tile `t`, ascending.
     pub fn instances(&self, t: usize) -> Vec<usize> {
         match *self {
-            Tiling::Linear { instances, size } => (t * size..((t + 1) * size).min(instances)).collect(),
-            Tiling::Blocks { rows, cols, block_rows, block_cols } => {
+            Tiling::Linear { instances, size } => {
+                (t * size..((t + 1) * size).min(instances)).collect()
+            }
+            Tiling::Blocks {
+                rows,
+                cols,
+                block_rows,
+                block_cols,
+            } => {
                 let per_row = cols.div_ceil(block_cols);
                 let (br, bc) = (t / per_row, t % per_row);
                 let (r0, c0) = (br * block_rows, bc * block_cols);
@@ -86,9 +103,17 @@ impl Shard {
 
     /// Parses `I/N` (0 ≤ I < N).
     pub fn parse(s: &str) -> Result<Self, String> {
-        let (i, n) = s.split_once('/').ok_or_else(|| format!("'{s}' is not I/N (e.g. 0/4)"))?;
-        let index: usize = i.trim().parse().map_err(|_| format!("shard index '{i}' in '{s}' is not a whole number"))?;
-        let count: usize = n.trim().parse().map_err(|_| format!("shard count '{n}' in '{s}' is not a whole number"))?;
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("'{s}' is not I/N (e.g. 0/4)"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard index '{i}' in '{s}' is not a whole number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("shard count '{n}' in '{s}' is not a whole number"))?;
         if count == 0 || index >= count {
             return Err(format!("shard '{s}': expected 0 <= I < N"));
         }
@@ -107,7 +132,13 @@ mod tests {
 
     #[test]
     fn blocks_cover_every_cell_once() {
-        for (rows, cols, target, max_rows) in [(7, 5, 6, 4), (48, 48, 1024, 256), (3, 100, 10, 32), (1, 1, 1, 1), (1000, 7, 512, 256)] {
+        for (rows, cols, target, max_rows) in [
+            (7, 5, 6, 4),
+            (48, 48, 1024, 256),
+            (3, 100, 10, 32),
+            (1, 1, 1, 1),
+            (1000, 7, 512, 256),
+        ] {
             let t = Tiling::blocks(rows, cols, target, max_rows);
             let mut all: Vec<usize> = (0..t.count()).flat_map(|i| t.instances(i)).collect();
             all.sort_unstable();
@@ -117,10 +148,16 @@ mod tests {
 
     #[test]
     fn shards_partition_the_tiles() {
-        let mut all: Vec<usize> = (0..4).flat_map(|i| Shard { index: i, count: 4 }.tiles(10)).collect();
+        let mut all: Vec<usize> = (0..4)
+            .flat_map(|i| Shard { index: i, count: 4 }.tiles(10))
+            .collect();
         all.sort_unstable();
         assert_eq!(all, (0..10).collect::<Vec<_>>());
         assert_eq!(Shard::parse("1/4"), Ok(Shard { index: 1, count: 4 }));
-        assert!(Shard::parse("4/4").is_err() && Shard::parse("x").is_err() && Shard::parse("0/0").is_err());
+        assert!(
+            Shard::parse("4/4").is_err()
+                && Shard::parse("x").is_err()
+                && Shard::parse("0/0").is_err()
+        );
     }
 }

@@ -102,7 +102,10 @@ impl TorqueLaw for Fitted {
     fn per_amp_and_slope<R: Real>(co: &Coeffs<R>, theta: R, _sin: R, _cos: R) -> (R, R) {
         let t2 = theta * theta;
         let e = co.two_a_over_b * (-t2 * co.inv_b).exp();
-        (e * theta, e * (R::from_f64(1.0) - R::from_f64(2.0) * t2 * co.inv_b))
+        (
+            e * theta,
+            e * (R::from_f64(1.0) - R::from_f64(2.0) * t2 * co.inv_b),
+        )
     }
 }
 
@@ -133,7 +136,11 @@ impl<'a, R: Real, L: TorqueLaw> Forced<'a, R, L> {
     /// The field with currents `[start, middle, end]` of the step.
     #[inline(always)]
     pub fn new(co: &'a Coeffs<R>, current: [R; 3]) -> Self {
-        Forced { co, current, law: std::marker::PhantomData }
+        Forced {
+            co,
+            current,
+            law: std::marker::PhantomData,
+        }
     }
 
     #[inline(always)]

@@ -33,7 +33,10 @@ impl<R: Real, L: TorqueLaw> Driven<R, L> {
     /// One RK4 step from step `k` (0 ≤ k < N) of the period.
     #[inline(always)]
     pub fn step(&self, x: &[R; 2], k: u32) -> [R; 2] {
-        let field = Forced::<R, L>::new(&self.co, self.current.stage_values(k, self.n.get()).map(R::from_f64));
+        let field = Forced::<R, L>::new(
+            &self.co,
+            self.current.stage_values(k, self.n.get()).map(R::from_f64),
+        );
         rk4_step(x, self.h, &field)
     }
 

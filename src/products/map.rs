@@ -43,7 +43,11 @@ impl MapSpec {
             duty: self.duty,
             instances: indices
                 .iter()
-                .map(|&i| Instance { f: self.f.centre(i % n_f), amplitude: self.im.centre(i / n_f), ic: self.ic })
+                .map(|&i| Instance {
+                    f: self.f.centre(i % n_f),
+                    amplitude: self.im.centre(i / n_f),
+                    ic: self.ic,
+                })
                 .collect(),
         }
     }
@@ -82,13 +86,21 @@ pub struct TileBands<'a> {
 impl RecordBands for TileBands<'_> {
     fn bands(&self) -> usize {
         match self.tiling {
-            Tiling::Blocks { rows, block_rows, .. } => rows.div_ceil(block_rows),
+            Tiling::Blocks {
+                rows, block_rows, ..
+            } => rows.div_ceil(block_rows),
             Tiling::Linear { .. } => 1,
         }
     }
 
     fn band(&self, b: usize) -> Result<Vec<Record>> {
-        let Tiling::Blocks { rows, cols, block_rows, block_cols } = self.tiling else {
+        let Tiling::Blocks {
+            rows,
+            cols,
+            block_rows,
+            block_cols,
+        } = self.tiling
+        else {
             let n = self.tiling.count();
             let mut all = Vec::new();
             for t in 0..n {
@@ -106,7 +118,10 @@ impl RecordBands for TileBands<'_> {
                 out[i - b * block_rows * cols] = Some(r);
             }
         }
-        Ok(out.into_iter().map(|r| r.expect("blocks cover their band")).collect())
+        Ok(out
+            .into_iter()
+            .map(|r| r.expect("blocks cover their band"))
+            .collect())
     }
 }
 
@@ -173,10 +188,23 @@ pub fn write_outputs(
         periods: NpyStream::create(&dir.join("periods.npy"), &shape)?,
         final_state: NpyStream::create(&dir.join("final_state.npy"), &[rows, cols, 2])?,
         poincare: NpyStream::create(&dir.join("poincare.npy"), &[rows, cols, 2])?,
-        lyapunov: if plan.lyapunov { Some(NpyStream::create(&dir.join("lyapunov.npy"), &shape)?) } else { None },
+        lyapunov: if plan.lyapunov {
+            Some(NpyStream::create(&dir.join("lyapunov.npy"), &shape)?)
+        } else {
+            None
+        },
     };
-    let steps: Vec<u64> = spec.f.centres().iter().map(|&f| plan.steps(f).get() as u64).collect();
-    let (mut labels, mut periods, mut lyapunov) = (Vec::with_capacity(rows * cols), Vec::with_capacity(rows * cols), Vec::new());
+    let steps: Vec<u64> = spec
+        .f
+        .centres()
+        .iter()
+        .map(|&f| plan.steps(f).get() as u64)
+        .collect();
+    let (mut labels, mut periods, mut lyapunov) = (
+        Vec::with_capacity(rows * cols),
+        Vec::with_capacity(rows * cols),
+        Vec::new(),
+    );
     let mut instance_steps = 0u64;
     for b in 0..records.bands() {
         let band = records.band(b)?;
@@ -184,19 +212,40 @@ pub fn write_outputs(
         arrays.mean.append(band.iter().map(|r| r.mean_theta))?;
         arrays.amplitude.append(band.iter().map(|r| r.amplitude))?;
         arrays.periods.append(band.iter().map(|r| r.periods))?;
-        arrays.final_state.append(band.iter().flat_map(|r| r.final_state))?;
-        arrays.poincare.append(band.iter().flat_map(|r| r.poincare))?;
+        arrays
+            .final_state
+            .append(band.iter().flat_map(|r| r.final_state))?;
+        arrays
+            .poincare
+            .append(band.iter().flat_map(|r| r.poincare))?;
         if let Some(l) = arrays.lyapunov.as_mut() {
             l.append(band.iter().map(|r| r.lyapunov))?;
             lyapunov.extend(band.iter().map(|r| r.lyapunov));
         }
         let first = labels.len();
-        instance_steps += band.iter().enumerate().map(|(i, r)| r.periods as u64 * steps[(first + i) % cols]).sum::<u64>();
+        instance_steps += band
+            .iter()
+            .enumerate()
+            .map(|(i, r)| r.periods as u64 * steps[(first + i) % cols])
+            .sum::<u64>();
         labels.extend(band.iter().map(|r| r.label));
         periods.extend(band.iter().map(|r| r.periods));
     }
-    anyhow::ensure!(labels.len() == rows * cols, "map assembly: {} records for {} cells", labels.len(), rows * cols);
-    let Arrays { label, mean, amplitude, periods: periods_npy, final_state, poincare, lyapunov: lyapunov_npy } = arrays;
+    anyhow::ensure!(
+        labels.len() == rows * cols,
+        "map assembly: {} records for {} cells",
+        labels.len(),
+        rows * cols
+    );
+    let Arrays {
+        label,
+        mean,
+        amplitude,
+        periods: periods_npy,
+        final_state,
+        poincare,
+        lyapunov: lyapunov_npy,
+    } = arrays;
     label.finish()?;
     mean.finish()?;
     amplitude.finish()?;
@@ -207,15 +256,21 @@ pub fn write_outputs(
         l.finish()?;
     }
 
-    let counts: Vec<(i8, usize)> = (-1..=10i8).map(|l| (l, labels.iter().filter(|&&x| x == l).count())).collect();
+    let counts: Vec<(i8, usize)> = (-1..=10i8)
+        .map(|l| (l, labels.iter().filter(|&&x| x == l).count()))
+        .collect();
     let total = labels.len() as f64;
     io::csv::write_rows(
         &dir.join("summary.csv"),
         &["label", "name", "cells", "share"],
-        counts
-            .iter()
-            .filter(|&&(_, n)| n > 0)
-            .map(|&(l, n)| vec![l.to_string(), label_name(l), n.to_string(), format!("{:.6}", n as f64 / total)]),
+        counts.iter().filter(|&&(_, n)| n > 0).map(|&(l, n)| {
+            vec![
+                l.to_string(),
+                label_name(l),
+                n.to_string(),
+                format!("{:.6}", n as f64 / total),
+            ]
+        }),
     )?;
 
     let grid = ColorGrid::from_values(rows, cols, &labels, label_color);
@@ -225,7 +280,11 @@ pub fn write_outputs(
         "model {}, {} current{}",
         spec.model.name(),
         spec.current.name(),
-        if spec.current == CurrentKind::Square { format!(" (duty {})", spec.duty) } else { String::new() }
+        if spec.current == CurrentKind::Square {
+            format!(" (duty {})", spec.duty)
+        } else {
+            String::new()
+        }
     );
     let base = MapFigure {
         title: format!("Periodicity: {title}"),
@@ -233,17 +292,46 @@ pub fn write_outputs(
         y_label: "I_m (A)".into(),
         x_range: (spec.f.min, spec.f.max),
         y_range: (spec.im.min, spec.im.max),
-        key: Key::Legend(label_legend().into_iter().map(|(c, s)| (c, s.to_string())).collect()),
+        key: Key::Legend(
+            label_legend()
+                .into_iter()
+                .map(|(c, s)| (c, s.to_string()))
+                .collect(),
+        ),
     };
     write_figure(&dir.join("figure.png"), &base, &grid)?;
     drop(grid);
     let periods: Vec<f64> = periods.into_iter().map(f64::from).collect();
-    write_continuous(dir, "periods.png", &base, rows, cols, &periods, "Periods integrated", "periods")?;
+    write_continuous(
+        dir,
+        "periods.png",
+        &base,
+        rows,
+        cols,
+        &periods,
+        "Periods integrated",
+        "periods",
+    )?;
     if plan.lyapunov {
-        write_continuous(dir, "lyapunov.png", &base, rows, cols, &lyapunov, "Largest Lyapunov exponent", "λ (1/s)")?;
+        write_continuous(
+            dir,
+            "lyapunov.png",
+            &base,
+            rows,
+            cols,
+            &lyapunov,
+            "Largest Lyapunov exponent",
+            "λ (1/s)",
+        )?;
     }
 
-    let summary = MapSummary { shape, counts, instance_steps, wall_s, engine: engine.to_string() };
+    let summary = MapSummary {
+        shape,
+        counts,
+        instance_steps,
+        wall_s,
+        engine: engine.to_string(),
+    };
     let counts_json: Value = summary
         .counts
         .iter()
@@ -279,16 +367,35 @@ pub fn write_outputs(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn write_continuous(dir: &Path, name: &str, base: &MapFigure, rows: usize, cols: usize, values: &[f64], what: &str, unit: &str) -> Result<()> {
+fn write_continuous(
+    dir: &Path,
+    name: &str,
+    base: &MapFigure,
+    rows: usize,
+    cols: usize,
+    values: &[f64],
+    what: &str,
+    unit: &str,
+) -> Result<()> {
     let (lo, hi) = values
         .iter()
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
-    let (lo, hi) = if lo.is_finite() { (lo, if hi > lo { hi } else { lo + 1.0 }) } else { (0.0, 1.0) };
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    let (lo, hi) = if lo.is_finite() {
+        (lo, if hi > lo { hi } else { lo + 1.0 })
+    } else {
+        (0.0, 1.0)
+    };
     let grid = ColorGrid::from_values(rows, cols, values, |v| viridis((v - lo) / (hi - lo)));
     let fig = MapFigure {
         title: format!("{what}: {}", base.title.trim_start_matches("Periodicity: ")),
-        key: Key::ColorBar { min: lo, max: hi, label: unit.to_string() },
+        key: Key::ColorBar {
+            min: lo,
+            max: hi,
+            label: unit.to_string(),
+        },
         ..base.clone()
     };
     write_figure(&dir.join(name), &fig, &grid)

@@ -20,7 +20,12 @@ pub struct ColorGrid {
 
 impl ColorGrid {
     /// Colours a row-major array of values.
-    pub fn from_values<T: Copy>(rows: usize, cols: usize, values: &[T], color: impl Fn(T) -> Rgb) -> Self {
+    pub fn from_values<T: Copy>(
+        rows: usize,
+        cols: usize,
+        values: &[T],
+        color: impl Fn(T) -> Rgb,
+    ) -> Self {
         ColorGrid {
             rows,
             cols,
@@ -111,7 +116,12 @@ pub fn render(fig: &MapFigure, grid: &ColorGrid) -> Result<Vec<u8>> {
         chart.plotting_area().get_pixel_range()
     };
     // Blit the grid into the plotting area (nearest cell per pixel, row 0 at the bottom).
-    let (x0, x1, y0, y1) = (px.start.max(0), px.end.min(w as i32), py.start.max(0), py.end.min(h as i32));
+    let (x0, x1, y0, y1) = (
+        px.start.max(0),
+        px.end.min(w as i32),
+        py.start.max(0),
+        py.end.min(h as i32),
+    );
     let (pw, ph) = ((x1 - x0).max(1) as usize, (y1 - y0).max(1) as usize);
     for yy in y0..y1 {
         let from_top = (yy - y0) as usize;
@@ -146,7 +156,10 @@ fn draw_key<DB: DrawingBackend>(
             for y in top..bottom {
                 let t = (bottom - y) as f64 / (bottom - top) as f64;
                 let c = viridis(t);
-                area.draw(&PathElement::new(vec![(20, y), (50, y)], RGBColor(c[0], c[1], c[2])))?;
+                area.draw(&PathElement::new(
+                    vec![(20, y), (50, y)],
+                    RGBColor(c[0], c[1], c[2]),
+                ))?;
             }
             area.draw(&Rectangle::new([(20, top), (50, bottom)], BLACK))?;
             for i in 0..=5 {
