@@ -1,6 +1,7 @@
 //! Classification of a run: period detection on stroboscopic samples, the sliding window that
-//! produces the per-instance record, and the Lyapunov renormalisation.
+//! produces the per-instance record, the Lyapunov renormalisation, and attractor identity.
 
+pub mod attractor;
 pub mod lyapunov;
 pub mod period;
 pub mod window;

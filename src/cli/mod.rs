@@ -1,5 +1,6 @@
 //! The command line: one module per subcommand, each a clap `Args` struct with a `run`.
 
+pub mod basins;
 pub mod common;
 pub mod map;
 pub mod convert;
@@ -27,6 +28,9 @@ pub struct Cli {
 enum Command {
     /// The (f, I_m) periodicity map (Figs 16, 17): label.npy, map.png, figure.png, meta.json, ...
     Map(map::MapCmd),
+    /// Basins of attraction over a θ0 × ω0 grid at fixed (f, I_m) (Fig 20b): basins.png,
+    /// basins_figure.png, attractor.npy, label.npy, attractors.json, meta.json.
+    Basins(basins::BasinsCmd),
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
@@ -46,6 +50,7 @@ impl Cli {
     pub fn run(self) -> Result<()> {
         match self.command {
             Command::Map(c) => c.run(),
+            Command::Basins(c) => c.run(),
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),

@@ -1,3 +1,4 @@
-//! Products assembled from records: maps (and, later, basins and sweeps), with their outputs.
+//! Products assembled from records: maps, basins, sweeps and multistability, with their outputs.
 
+pub mod basins;
 pub mod map;

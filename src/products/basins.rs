@@ -1,0 +1,327 @@
+//! Basins of attraction: a θ0 × ω0 grid of initial conditions at fixed (f, I_m), every record
+//! assigned to an attractor (see [`crate::classify::attractor`]), and the outputs.
+
+use crate::classify::attractor::{
+    cluster, record_cycle, Attractor, AttractorKind, Clustering, Cycles, IdentityTolerance,
+};
+use crate::engine::{instance_steps, run_job, Engine, Progress};
+use crate::io::{self, npy};
+use crate::job::{AxisSpec, Instance, Job, Plan, Record};
+use crate::model::{CurrentKind, Params, TorqueModel};
+use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
+use crate::render::palette::{Rgb, DIVERGED};
+use anyhow::Result;
+use serde_json::{json, Value};
+use std::path::Path;
+use std::time::Instant;
+
+/// The grid of initial conditions: θ0 along columns, ω0 along rows (row 0 the lowest ω0).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct BasinGrid {
+    /// θ0 axis, rad (columns).
+    pub theta: AxisSpec,
+    /// ω0 axis, rad/s (rows).
+    pub omega: AxisSpec,
+    /// Forcing frequency, Hz.
+    pub f: f64,
+    /// Current amplitude, A.
+    pub im: f64,
+}
+
+impl BasinGrid {
+    /// The shape (n_omega, n_theta).
+    pub fn shape(&self) -> [usize; 2] {
+        [self.omega.n, self.theta.n]
+    }
+
+    /// The job: instance `row * n_theta + col` starts at (θ0[col], ω0[row]).
+    pub fn job(&self, params: Params, model: TorqueModel, current: CurrentKind, duty: f64) -> Job {
+        let (thetas, omegas) = (self.theta.centres(), self.omega.centres());
+        let instances = omegas
+            .iter()
+            .flat_map(|&w| {
+                thetas.iter().map(move |&t| Instance {
+                    f: self.f,
+                    amplitude: self.im,
+                    ic: [t, w],
+                })
+            })
+            .collect();
+        Job {
+            params,
+            model,
+            current,
+            duty,
+            instances,
+        }
+    }
+
+    /// The row-major cell containing (θ0, ω0), if it lies in the grid.
+    pub fn cell(&self, theta0: f64, omega0: f64) -> Option<usize> {
+        let idx = |a: &AxisSpec, v: f64| {
+            let u = (v - a.min) / (a.max - a.min);
+            (0.0..1.0)
+                .contains(&u)
+                .then(|| ((u * a.n as f64) as usize).min(a.n - 1))
+        };
+        Some(idx(&self.omega, omega0)? * self.theta.n + idx(&self.theta, theta0)?)
+    }
+}
+
+/// A computed basin picture.
+#[derive(Clone, Debug)]
+pub struct BasinResult {
+    /// The grid.
+    pub grid: BasinGrid,
+    /// Row-major records.
+    pub records: Vec<Record>,
+    /// Attractors and the attractor of each cell.
+    pub clustering: Clustering,
+    /// The identity tolerances used.
+    pub tol: IdentityTolerance,
+    /// Wall time of the engine, s.
+    pub engine_s: f64,
+    /// Wall time of clustering (cycle recovery included), s.
+    pub cluster_s: f64,
+    /// Instance-steps integrated by the engine.
+    pub instance_steps: u64,
+    /// The engine's description.
+    pub engine: String,
+}
+
+impl BasinResult {
+    /// Share of the grid of attractor `k`.
+    pub fn share(&self, k: usize) -> f64 {
+        self.clustering.attractors[k].count as f64 / self.records.len().max(1) as f64
+    }
+
+    /// The attractor index of the cell containing (θ0, ω0).
+    pub fn attractor_at(&self, theta0: f64, omega0: f64) -> Option<usize> {
+        self.grid
+            .cell(theta0, omega0)
+            .map(|c| self.clustering.index[c] as usize)
+    }
+}
+
+/// Runs the basin job (built by [`BasinGrid::job`]) on `engine` and clusters the records; every
+/// periodic attractor gets its cycle recovered (for `attractors.json`).
+pub fn compute(
+    engine: &dyn Engine,
+    job: &Job,
+    plan: &Plan,
+    grid: BasinGrid,
+    tol: IdentityTolerance,
+    progress: &dyn Progress,
+) -> Result<BasinResult> {
+    let started = Instant::now();
+    let records = run_job(engine, job, plan, progress)?;
+    let engine_s = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let clustering = cluster(&records, &tol, Cycles::All, &|i| {
+        record_cycle(job, plan, &records, i)
+    });
+    Ok(BasinResult {
+        grid,
+        instance_steps: instance_steps(job, plan, &records),
+        records,
+        clustering,
+        tol,
+        engine_s,
+        cluster_s: started.elapsed().as_secs_f64(),
+        engine: engine.describe(),
+    })
+}
+
+/// Twelve distinct colours (Tableau 10 with black and gold); diverged is grey, not one of them.
+const ATTRACTOR_COLORS: [Rgb; 12] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [188, 189, 34],
+    [23, 190, 207],
+    [0, 0, 0],
+    [255, 215, 0],
+    [0, 0, 128],
+];
+
+/// The colour of attractor `k` (in the stable order): the twelve fixed colours, then hues spaced
+/// by the golden angle; diverged attractors are grey (150, 150, 150).
+pub fn attractor_color(k: usize, a: &Attractor) -> Rgb {
+    if a.kind == AttractorKind::Diverged {
+        return DIVERGED;
+    }
+    if let Some(&c) = ATTRACTOR_COLORS.get(k) {
+        return c;
+    }
+    let h = (k as f64 * 0.618_033_988_749_895).fract() * 6.0;
+    let x = 1.0 - (h % 2.0 - 1.0).abs();
+    let (r, g, b) = match h as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    [r, g, b].map(|v: f64| (40.0 + 180.0 * v).round() as u8)
+}
+
+/// The legend text of an attractor: kind, mean θ and share.
+pub fn legend_text(a: &Attractor, share: f64) -> String {
+    let kind = match a.kind {
+        AttractorKind::Periodic { period } => format!("P{period}"),
+        AttractorKind::Chaotic { .. } => "chaos".into(),
+        AttractorKind::Diverged => return format!("diverged {:.1}%", 100.0 * share),
+    };
+    format!("{kind} mean {:+.3} {:.1}%", a.mean_theta, 100.0 * share)
+}
+
+/// Most legend entries drawn (the rest are summed up in one line).
+const LEGEND_ENTRIES: usize = 18;
+
+/// Writes every output of a basin picture into `dir`; `settings` (an object) goes into `meta.json`.
+pub fn write_outputs(
+    dir: &Path,
+    job: &Job,
+    plan: &Plan,
+    res: &BasinResult,
+    settings: Value,
+) -> Result<()> {
+    let shape = res.grid.shape();
+    let (rows, cols) = (shape[0], shape[1]);
+    let index: Vec<i32> = res.clustering.index.iter().map(|&k| k as i32).collect();
+    npy::write(&dir.join("attractor.npy"), &index, &shape)?;
+    npy::write(
+        &dir.join("label.npy"),
+        &res.records.iter().map(|r| r.label).collect::<Vec<_>>(),
+        &shape,
+    )?;
+    npy::write(
+        &dir.join("mean_theta.npy"),
+        &res.records.iter().map(|r| r.mean_theta).collect::<Vec<_>>(),
+        &shape,
+    )?;
+    npy::write(
+        &dir.join("amplitude.npy"),
+        &res.records.iter().map(|r| r.amplitude).collect::<Vec<_>>(),
+        &shape,
+    )?;
+
+    let attractors = &res.clustering.attractors;
+    let colors: Vec<Rgb> = attractors
+        .iter()
+        .enumerate()
+        .map(|(k, a)| attractor_color(k, a))
+        .collect();
+    let grid = ColorGrid::from_values(rows, cols, &res.clustering.index, |k| colors[k as usize]);
+    write_raw(&dir.join("basins.png"), &grid)?;
+    let mut legend: Vec<(Rgb, String)> = attractors
+        .iter()
+        .enumerate()
+        .take(LEGEND_ENTRIES)
+        .map(|(k, a)| (colors[k], legend_text(a, res.share(k))))
+        .collect();
+    if attractors.len() > LEGEND_ENTRIES {
+        let rest: f64 = (LEGEND_ENTRIES..attractors.len())
+            .map(|k| res.share(k))
+            .sum();
+        legend.push((
+            [255, 255, 255],
+            format!(
+                "{} more {:.1}%",
+                attractors.len() - LEGEND_ENTRIES,
+                100.0 * rest
+            ),
+        ));
+    }
+    let g = &res.grid;
+    let fig = MapFigure {
+        title: format!(
+            "Basins: {} {}, f = {} Hz, I_m = {} A ({} attractors)",
+            job.model.name(),
+            job.current.name(),
+            g.f,
+            g.im,
+            attractors.len()
+        ),
+        x_label: "θ0 (rad)".into(),
+        y_label: "ω0 (rad/s)".into(),
+        x_range: (g.theta.min, g.theta.max),
+        y_range: (g.omega.min, g.omega.max),
+        key: Key::Legend(legend),
+    };
+    write_figure(&dir.join("basins_figure.png"), &fig, &grid)?;
+
+    let list: Vec<Value> = attractors
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let rep = &job.instances[a.representative];
+            json!({
+                "index": k,
+                "name": a.kind.name(),
+                "attractor": a.kind,
+                "label": a.kind.label(),
+                "period": match a.kind { AttractorKind::Periodic { period } => json!(period), _ => Value::Null },
+                "poincare_points": a.cycle,
+                "mean_theta_rad": finite(a.mean_theta),
+                "amplitude_rad": finite(a.amplitude),
+                "cells": a.count,
+                "share": res.share(k),
+                "color": colors[k],
+                "representative_ic": rep.ic,
+            })
+        })
+        .collect();
+    let text = serde_json::to_string_pretty(&json!({
+        "note": "poincare_points: the stroboscopic cycle (theta rad, omega rad/s) at t = nT, recovered by re-integrating p periods in f64 from the representative cell's final state, starting at its smallest-theta point",
+        "identity_tolerance": res.tol,
+        "attractors": list,
+    }))? + "\n";
+    io::atomic::write_atomic(&dir.join("attractors.json"), text.as_bytes())?;
+
+    io::sidecar::write(
+        &dir.join("meta.json"),
+        &job.params,
+        json!({
+            "command": "basins",
+            "settings": settings,
+            "plan": plan,
+            "identity_tolerance": res.tol,
+            "axes": {
+                "shape": shape,
+                "rows": {"name": "omega0", "unit": "rad/s", "min": g.omega.min, "max": g.omega.max, "n": g.omega.n},
+                "cols": {"name": "theta0", "unit": "rad", "min": g.theta.min, "max": g.theta.max, "n": g.theta.n},
+                "convention": "initial conditions at cell centres MIN + (i + 1/2)(MAX - MIN)/N; row 0 = lowest omega0; basins.png has the lowest omega0 at the bottom",
+            },
+            "arrays": {
+                "attractor.npy": "int32 attractor index per cell (see attractors.json)",
+                "label.npy": "int8 label per cell: 1..10 period, 0 chaotic, -1 diverged",
+                "mean_theta.npy": "float64 mean theta over the sampled window, rad",
+                "amplitude.npy": "float64 (max - min)/2 of theta over the sampled window, rad",
+            },
+            "results": {
+                "attractors": attractors.len(),
+                "shares": attractors.iter().enumerate().map(|(k, a)| json!({"name": a.kind.name(), "mean_theta_rad": finite(a.mean_theta), "share": res.share(k)})).collect::<Vec<_>>(),
+                "engine": res.engine,
+                "engine_wall_time_s": res.engine_s,
+                "cluster_wall_time_s": res.cluster_s,
+                "instance_steps": res.instance_steps,
+                "instance_steps_per_s": res.instance_steps as f64 / res.engine_s.max(1e-9),
+            },
+        }),
+    )
+}
+
+/// A JSON number, or null when not finite.
+fn finite(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
