@@ -104,7 +104,7 @@ impl BasinsCmd {
         write_outputs(&self.out, &job, &plan, &res, settings)?;
         if !self.engine.quiet {
             eprintln!(
-                "{}x{} basins in {:.1} s + {:.2} s clustering ({:.2e} instance-steps/s, {}): {} attractors",
+                "{}x{} basins in {:.1} s + {:.2} s clustering ({:.2e} instance-steps/s, {}): {} attractor(s)",
                 self.theta.n,
                 self.omega.n,
                 res.engine_s,

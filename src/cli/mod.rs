@@ -10,6 +10,7 @@ pub mod parse;
 pub mod progress;
 pub mod simulate;
 pub mod statics;
+pub mod sweep;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -31,6 +32,9 @@ enum Command {
     /// Basins of attraction over a θ0 × ω0 grid at fixed (f, I_m) (Fig 20b): basins.png,
     /// basins_figure.png, attractor.npy, label.npy, attractors.json, meta.json.
     Basins(basins::BasinsCmd),
+    /// A one-parameter orbit diagram and amplitude response along I_m or f, up/down continuation or
+    /// independent (Figs 6, 19, 23, 25): sweep.csv, poincare.csv, *.npy, orbit.png, amplitude.png, meta.json.
+    Sweep(sweep::SweepCmd),
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
@@ -51,6 +55,7 @@ impl Cli {
         match self.command {
             Command::Map(c) => c.run(),
             Command::Basins(c) => c.run(),
+            Command::Sweep(c) => c.run(),
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),

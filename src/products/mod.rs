@@ -2,3 +2,4 @@
 
 pub mod basins;
 pub mod map;
+pub mod sweep;

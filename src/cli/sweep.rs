@@ -1,0 +1,164 @@
+//! `magpend sweep`: a one-parameter orbit diagram and amplitude response along I_m or f (the
+//! paper's Figs 6, 19, 23, 25), by continuation up and down or from one initial condition.
+
+use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs};
+use super::parse::{self, PointRange};
+use super::progress::Bar;
+use crate::io;
+use crate::job::Job;
+use crate::products::sweep::{compute, write_outputs, Direction, SweepAxis, SweepSpec};
+use anyhow::{bail, Result};
+use clap::Args;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Default fixed frequency of an I_m sweep, Hz.
+const DEFAULT_F: f64 = 3.2;
+/// Default fixed amplitude of an f sweep, A.
+const DEFAULT_IM: f64 = 0.2;
+
+/// A swept axis `im:MIN:MAX:N` or `f:MIN:MAX:N`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisArg {
+    /// The parameter.
+    pub axis: SweepAxis,
+    /// Its points, ends included.
+    pub range: PointRange,
+}
+
+/// Parses `im:MIN:MAX:N` or `f:MIN:MAX:N` (N >= 2 points, ends included; f > 0).
+pub fn sweep_axis(s: &str) -> Result<AxisArg, String> {
+    let (name, rest) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not im:MIN:MAX:N or f:MIN:MAX:N (e.g. im:0:2:400)"))?;
+    let axis = match name.trim() {
+        "im" => SweepAxis::Im,
+        "f" => SweepAxis::F,
+        other => {
+            return Err(format!(
+                "axis '{other}' in '{s}' is unknown: expected im or f"
+            ))
+        }
+    };
+    let range = parse::point_range(rest)?;
+    if axis == SweepAxis::F && range.min <= 0.0 {
+        return Err(format!(
+            "f minimum {} in '{s}' is invalid: expected frequencies > 0 Hz",
+            range.min
+        ));
+    }
+    Ok(AxisArg { axis, range })
+}
+
+/// Arguments of `magpend sweep`.
+#[derive(Args, Debug)]
+pub struct SweepCmd {
+    #[command(flatten)]
+    params: ParamArgs,
+    #[command(flatten)]
+    dynamics: DynamicsArgs,
+    #[command(flatten)]
+    plan: PlanArgs,
+    #[command(flatten)]
+    engine: EngineArgs,
+    /// The swept parameter and its points: `im:MIN:MAX:N` (A) or `f:MIN:MAX:N` (Hz); N points,
+    /// both ends included.
+    #[arg(long, value_name = "im|f:MIN:MAX:N", default_value = "im:0:2:200", value_parser = sweep_axis, allow_hyphen_values = true)]
+    axis: AxisArg,
+    /// Fixed forcing frequency of an I_m sweep, Hz [default: 3.2].
+    #[arg(long = "f", value_name = "HZ", value_parser = parse::positive, allow_negative_numbers = true)]
+    f: Option<f64>,
+    /// Fixed current amplitude of an f sweep, A [default: 0.2].
+    #[arg(long = "im", value_name = "AMPS", value_parser = parse::finite, allow_negative_numbers = true)]
+    im: Option<f64>,
+    /// `up`, `down`, `both` (continuation: each step from the previous step's final state) or
+    /// `independent` (every step from --ic, all in one engine batch).
+    #[arg(long, value_enum, default_value_t = Direction::Both)]
+    direction: Direction,
+    /// Initial condition THETA0,OMEGA0 (rad, rad/s) of the first step (of every step when independent).
+    #[arg(long, value_name = "THETA0,OMEGA0", default_value = "0.1,0", value_parser = parse::ic, allow_hyphen_values = true)]
+    ic: [f64; 2],
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+}
+
+impl SweepCmd {
+    /// Runs the sweep and writes its outputs.
+    pub fn run(&self) -> Result<()> {
+        if self.dynamics.current == crate::model::CurrentKind::Dc {
+            bail!("--current dc has no forcing period to sweep: expected sine or square");
+        }
+        let fixed = match self.axis.axis {
+            SweepAxis::Im => {
+                if let Some(im) = self.im {
+                    bail!("--im {im} conflicts with --axis im:...: expected --f for the fixed frequency of an I_m sweep");
+                }
+                self.f.unwrap_or(DEFAULT_F)
+            }
+            SweepAxis::F => {
+                if let Some(f) = self.f {
+                    bail!("--f {f} conflicts with --axis f:...: expected --im for the fixed amplitude of an f sweep");
+                }
+                self.im.unwrap_or(DEFAULT_IM)
+            }
+        };
+        let params = self.params.load()?;
+        let plan = self.plan.plan(&self.dynamics)?;
+        let engine = self.engine.engine()?;
+        io::atomic::prepare_dir(&self.out)?;
+        let base = Job {
+            params,
+            model: self.dynamics.model,
+            current: self.dynamics.current,
+            duty: self.dynamics.duty,
+            instances: Vec::new(),
+        };
+        let spec = SweepSpec {
+            axis: self.axis.axis,
+            values: self.axis.range.points(),
+            fixed,
+            ic: self.ic,
+            direction: self.direction,
+        };
+        let branches = if self.direction == Direction::Both {
+            2
+        } else {
+            1
+        };
+        let bar = Bar::new(
+            (branches * spec.values.len()) as u64,
+            "steps",
+            self.engine.quiet,
+        );
+        let res = compute(engine.as_ref(), &base, &plan, &spec, &bar)?;
+        bar.finish();
+        let settings = json!({
+            "model": base.model,
+            "current": base.current,
+            "duty": base.duty,
+            "axis": {"name": self.axis.axis, "min": self.axis.range.min, "max": self.axis.range.max, "n": self.axis.range.n},
+            "fixed": fixed,
+            "direction": self.direction,
+            "ic": {"theta0_rad": self.ic[0], "omega0_rad_per_s": self.ic[1]},
+            "engine": res.engine,
+            "backend": self.engine.backend,
+            "precision": self.engine.precision,
+            "threads": self.engine.threads,
+        });
+        write_outputs(&self.out, &base, &plan, &res, settings)?;
+        if !self.engine.quiet {
+            eprintln!(
+                "{} steps x {} branches in {:.1} s + {:.1} s Poincaré points ({:.2e} instance-steps/s, {})",
+                spec.values.len(),
+                branches,
+                res.engine_s,
+                res.points_s,
+                res.instance_steps as f64 / res.engine_s.max(1e-9),
+                res.engine
+            );
+        }
+        println!("wrote {}", self.out.display());
+        Ok(())
+    }
+}
