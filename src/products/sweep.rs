@@ -11,9 +11,9 @@
 //! - **Independent**: every step from the initial condition, all steps in one engine batch.
 //! - Every step runs the Plan (adaptive transient and classification) on the engine. The engine's
 //!   record keeps one canonical Poincaré point only, so the orbit diagram's points are recovered
-//!   on the CPU f64 reference path: `samples` further periods from the step's final state
-//!   ([`strobe_points`]), in parallel over steps. For a periodic step these are its cycle; for a
-//!   chaotic one, a stretch of the same attractor just after the classified window.
+//!   on the CPU f64 reference path from the step's final state ([`strobe_points`]), in parallel
+//!   over steps: p points for a step labelled period p (its cycle), `samples` points for a chaotic
+//!   step (a stretch of the same attractor just after the classified window).
 
 use crate::classify::attractor::{least_cycle, strobe_points, IdentityTolerance};
 use crate::engine::{instance_steps, run_job, Engine, Progress};
@@ -101,7 +101,8 @@ pub struct BranchResult {
     pub order: Vec<usize>,
     /// The record of each point.
     pub records: Vec<Record>,
-    /// The Poincaré points (θ, ω) of each point (`samples` of them; empty when diverged).
+    /// The Poincaré points (θ, ω) of each point: the p points of a step labelled period p, `samples`
+    /// points of a chaotic step, none of a diverged one.
     pub poincare: Vec<Vec<[f64; 2]>>,
     /// The period of each point: the least period of its recovered points ([`least_cycle`] at the
     /// default identity tolerance) for a periodic record, else its label (0 chaotic, −1 diverged).
@@ -232,13 +233,13 @@ pub fn compute(
                 if r.label < 0 || !r.final_state.iter().all(|v| v.is_finite()) {
                     Vec::new()
                 } else {
-                    strobe_points(
-                        &job,
-                        plan,
-                        &job.instances[i],
-                        r.final_state,
-                        plan.samples as usize,
-                    )
+                    // A p-cycle needs its p points only; a chaotic step gets the whole window.
+                    let count = if r.label > 0 {
+                        r.label as usize
+                    } else {
+                        plan.samples as usize
+                    };
+                    strobe_points(&job, plan, &job.instances[i], r.final_state, count)
                 }
             })
             .collect();
@@ -449,7 +450,7 @@ pub fn write_outputs(
                 "direction": spec.direction,
                 "branches": res.branches.iter().map(|b| b.name).collect::<Vec<_>>(),
                 "continuation": "each step starts from the previous step's final state (end of a period); step 0, and a step after a diverged one, from the initial condition; all branches advance together, one engine batch per step",
-                "poincare_points": "samples periods re-integrated in f64 on the CPU from each step's final state",
+                "poincare_points": "re-integrated in f64 on the CPU from each step's final state: p periods for a step labelled period p, samples periods for a chaotic step",
             },
             "arrays": {
                 "param.npy": "float64 (n): swept values, ascending",
@@ -457,7 +458,7 @@ pub fn write_outputs(
                 "period.npy": "int8 (branches, n): least period of the recovered Poincare points of a periodic step (can be below label: spiralling approach), else the label",
                 "mean_theta.npy": "float64 (branches, n), rad",
                 "amplitude.npy": "float64 (branches, n): theta_m = (max - min)/2 over the window, rad",
-                "poincare.npy": "float64 (branches, n, samples, 2): stroboscopic (theta rad, omega rad/s); NaN when diverged",
+                "poincare.npy": "float64 (branches, n, samples, 2): stroboscopic (theta rad, omega rad/s): the p cycle points of a step labelled period p, samples points of a chaotic step, padded with NaN",
             },
             "results": {
                 "engine": res.engine,
