@@ -334,3 +334,87 @@ fn basins_command_writes_outputs_and_rejects_bad_axes() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("MIN = 1 is not below MAX = 0"), "{err}");
 }
+
+#[test]
+fn multistability_counts_coexisting_attractors_per_cell() {
+    use magpend::products::multistability::{self, default_ics, DEFAULT_BOX};
+    let engine = CpuEngine::new(Precision::F64, None).unwrap();
+    let tol = IdentityTolerance::default();
+    let plan = Plan::default();
+    // One cell at Fig 20b (square, 3.2 Hz, 0.17 A): the two one-sided orbits coexist.
+    let one = |lo: f64, hi: f64| AxisSpec {
+        min: lo,
+        max: hi,
+        n: 1,
+    };
+    let square = magpend::job::Job::map(
+        Params::paper(),
+        TorqueModel::Charges,
+        CurrentKind::Square,
+        0.5,
+        one(3.1, 3.3),
+        one(0.16, 0.18),
+        [-0.3, 0.5],
+    );
+    let ics = [[-0.3, 0.5], [0.3, -0.5], [0.1, 0.0], [-0.1, 0.0]];
+    let res =
+        multistability::compute(&engine, &square, &plan, &ics, tol, &Counter::default()).unwrap();
+    assert_eq!(res.n_attractors, vec![2]);
+    let (first, own) = (res.first_records()[0], res.records[0]);
+    assert_eq!(
+        (first.label, first.final_state, first.mean_theta),
+        (own.label, own.final_state, own.mean_theta),
+        "the label map keeps the first IC"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    multistability::write_outputs(
+        dir.path(),
+        &square,
+        &res,
+        &tol,
+        one(3.1, 3.3),
+        one(0.16, 0.18),
+    )
+    .unwrap();
+    for f in [
+        "n_attractors.npy",
+        "multistability.png",
+        "multistability_figure.png",
+        "multistability.json",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f} missing");
+    }
+    // Two cells of the sine current at 3.2 Hz, 0.04 and 0.06 A: monostable (see tests/sweep.rs).
+    let sine = magpend::job::Job::map(
+        Params::paper(),
+        TorqueModel::Charges,
+        CurrentKind::Sine,
+        0.5,
+        one(3.1, 3.3),
+        AxisSpec {
+            min: 0.03,
+            max: 0.07,
+            n: 2,
+        },
+        [0.1, 0.0],
+    );
+    let ics = default_ics([0.1, 0.0], 4, &DEFAULT_BOX);
+    assert_eq!(ics[0], [0.1, 0.0]);
+    assert_eq!(ics[1], [0.0, -1.0 + 2.0 / 3.0]);
+    let res =
+        multistability::compute(&engine, &sine, &plan, &ics, tol, &Counter::default()).unwrap();
+    assert_eq!(res.n_attractors, vec![1, 1]);
+    assert_eq!(
+        res.first_map(
+            one(3.1, 3.3),
+            AxisSpec {
+                min: 0.03,
+                max: 0.07,
+                n: 2
+            }
+        )
+        .records
+        .len(),
+        2
+    );
+}

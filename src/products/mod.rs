@@ -2,4 +2,5 @@
 
 pub mod basins;
 pub mod map;
+pub mod multistability;
 pub mod sweep;
