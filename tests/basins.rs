@@ -221,6 +221,7 @@ fn fig20b(n: usize) -> magpend::products::basins::BasinResult {
         },
         f: 3.2,
         im: 0.17,
+        probes: vec![[-0.3, 0.5], [0.3, -0.5]],
     };
     let job = grid.job(
         Params::paper(),
@@ -244,8 +245,14 @@ fn fig20b(n: usize) -> magpend::products::basins::BasinResult {
 fn fig20b_has_two_one_sided_basins() {
     let started = Instant::now();
     let res = fig20b(12);
-    let at = |t, w| res.attractor_at(t, w).unwrap();
-    let (a, b) = (at(-0.3, 0.5), at(0.3, -0.5));
+    assert_eq!(
+        res.clustering.attractors.len(),
+        2,
+        "{:?}",
+        res.clustering.attractors
+    );
+    // The probes start exactly at (-0.3, 0.5) and (0.3, -0.5) (cell edges of any grid over this box).
+    let (a, b) = (res.probe_attractor[0], res.probe_attractor[1]);
     assert_ne!(
         a, b,
         "(-0.3, 0.5) and (0.3, -0.5) must fall in different basins"
@@ -263,6 +270,23 @@ fn fig20b_has_two_one_sided_basins() {
         "means {ma} and {mb} are not opposite within 1e-3 rad"
     );
     assert!(res.share(a) > 0.2 && res.share(b) > 0.2);
+    let (pa, pb) = (
+        res.probe_records[0].mean_theta,
+        res.probe_records[1].mean_theta,
+    );
+    assert!(
+        (pa + pb).abs() < 1e-3 && pa < -0.1,
+        "probe means {pa} and {pb}"
+    );
+    assert_eq!(res.records.len(), 144);
+    assert_eq!(
+        res.clustering
+            .attractors
+            .iter()
+            .map(|a| a.count)
+            .sum::<usize>(),
+        144
+    );
     eprintln!(
         "fig 20b 12x12 in {:.1} s: {:?}",
         started.elapsed().as_secs_f64(),
@@ -291,6 +315,7 @@ fn basins_command_writes_outputs_and_rejects_bad_axes() {
             "0.17",
             "--theta=-0.5:0.5:3",
             "--omega=-1:1:2",
+            "--probe=0.3,-0.5",
         ])
         .args(["--transient", "30", "--samples", "20", "--quiet", "--out"])
         .arg(&out)
@@ -321,6 +346,7 @@ fn basins_command_writes_outputs_and_rejects_bad_axes() {
         .map(|a| a["share"].as_f64().unwrap())
         .sum();
     assert!((share - 1.0).abs() < 1e-12);
+    assert_eq!(json["probes"][0]["ic"], serde_json::json!([0.3, -0.5]));
     let img = image::open(out.join("basins.png")).unwrap();
     assert_eq!((img.width(), img.height()), (3, 2));
 

@@ -194,8 +194,8 @@ pub fn cycles_match(tol: &IdentityTolerance, a: &[[f64; 2]], b: &[[f64; 2]]) -> 
 /// the attractor, shows the true period.
 pub fn least_cycle(tol: &IdentityTolerance, mut cycle: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     let p = cycle.len();
-    if let Some(q) =
-        (1..p).find(|&q| p.is_multiple_of(q) && (0..p - q).all(|k| close(tol, cycle[k], cycle[k + q])))
+    if let Some(q) = (1..p)
+        .find(|&q| p.is_multiple_of(q) && (0..p - q).all(|k| close(tol, cycle[k], cycle[k + q])))
     {
         cycle.truncate(q);
     }
@@ -513,6 +513,24 @@ mod tests {
         let c = cluster(&[a, b], &tol, Cycles::WhenAmbiguous, &|_| unreachable!());
         assert_eq!(c.attractors.len(), 1);
         assert_eq!(c.index, vec![0, 0]);
+    }
+
+    #[test]
+    fn least_cycle_reduces_spiral_labels() {
+        let tol = IdentityTolerance::default();
+        let p1 = vec![[0.2, 1.0], [0.2001, 1.001], [0.1999, 0.999], [0.2, 1.0]];
+        assert_eq!(least_cycle(&tol, p1).len(), 1);
+        let p2 = vec![
+            [0.2, 1.0],
+            [-0.2, -1.0],
+            [0.2, 1.0],
+            [-0.2, -1.0],
+            [0.2, 1.0],
+            [-0.2, -1.0],
+        ];
+        assert_eq!(least_cycle(&tol, p2), vec![[0.2, 1.0], [-0.2, -1.0]]);
+        let p3 = vec![[0.0, 0.0], [0.1, 0.0], [0.3, 0.0]];
+        assert_eq!(least_cycle(&tol, p3).len(), 3);
     }
 
     #[test]

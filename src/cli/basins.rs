@@ -44,6 +44,10 @@ pub struct BasinsCmd {
     /// Chaotic attractors with |mean θ| at most this are both-sided, others left or right, rad.
     #[arg(long, value_name = "RAD", default_value_t = attractor::DEFAULT_SIDE, value_parser = parse::positive, allow_negative_numbers = true)]
     side: f64,
+    /// A probe initial condition THETA0,OMEGA0 (rad, rad/s), repeatable: run in the same batch, its
+    /// attractor listed in attractors.json (e.g. `--probe=-0.3,0.5 --probe=0.3,-0.5` for Fig 20b).
+    #[arg(long, value_name = "THETA0,OMEGA0", value_parser = parse::ic, allow_hyphen_values = true)]
+    probe: Vec<[f64; 2]>,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
@@ -73,6 +77,7 @@ impl BasinsCmd {
             omega: self.omega,
             f: self.f,
             im: self.im,
+            probes: self.probe.clone(),
         };
         let job = grid.job(
             params,
@@ -85,7 +90,7 @@ impl BasinsCmd {
             omega: self.id_omega,
             side: self.side,
         };
-        let bar = Bar::new(cells, "cells", self.engine.quiet);
+        let bar = Bar::new(cells + self.probe.len() as u64, "cells", self.engine.quiet);
         let res = compute(engine.as_ref(), &job, &plan, grid, tol, &bar)?;
         bar.finish();
         let settings = json!({
@@ -96,6 +101,7 @@ impl BasinsCmd {
             "im_A": self.im,
             "theta0_rad": self.theta,
             "omega0_rad_per_s": self.omega,
+            "probes": self.probe,
             "engine": res.engine,
             "backend": self.engine.backend,
             "precision": self.engine.precision,
@@ -115,6 +121,9 @@ impl BasinsCmd {
             );
             for (k, a) in res.clustering.attractors.iter().enumerate() {
                 eprintln!("  {k}: {}", legend_text(a, res.share(k)));
+            }
+            for (ic, k) in self.probe.iter().zip(&res.probe_attractor) {
+                eprintln!("  probe ({}, {}) -> attractor {k}", ic[0], ic[1]);
             }
         }
         println!("wrote {}", self.out.display());

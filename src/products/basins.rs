@@ -15,8 +15,9 @@ use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
 
-/// The grid of initial conditions: θ0 along columns, ω0 along rows (row 0 the lowest ω0).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+/// The grid of initial conditions: θ0 along columns, ω0 along rows (row 0 the lowest ω0), and
+/// probe points run beside it (the attractor a given IC reaches, whatever cell it falls in).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct BasinGrid {
     /// θ0 axis, rad (columns).
     pub theta: AxisSpec,
@@ -26,6 +27,8 @@ pub struct BasinGrid {
     pub f: f64,
     /// Current amplitude, A.
     pub im: f64,
+    /// Probe initial conditions (θ0, ω0), run in the same batch, not part of the picture.
+    pub probes: Vec<[f64; 2]>,
 }
 
 impl BasinGrid {
@@ -34,7 +37,12 @@ impl BasinGrid {
         [self.omega.n, self.theta.n]
     }
 
-    /// The job: instance `row * n_theta + col` starts at (θ0[col], ω0[row]).
+    /// Number of grid cells.
+    pub fn cells(&self) -> usize {
+        self.omega.n * self.theta.n
+    }
+
+    /// The job: instance `row * n_theta + col` starts at (θ0[col], ω0[row]); the probes follow.
     pub fn job(&self, params: Params, model: TorqueModel, current: CurrentKind, duty: f64) -> Job {
         let (thetas, omegas) = (self.theta.centres(), self.omega.centres());
         let instances = omegas
@@ -46,6 +54,11 @@ impl BasinGrid {
                     ic: [t, w],
                 })
             })
+            .chain(self.probes.iter().map(|&ic| Instance {
+                f: self.f,
+                amplitude: self.im,
+                ic,
+            }))
             .collect();
         Job {
             params,
@@ -73,10 +86,15 @@ impl BasinGrid {
 pub struct BasinResult {
     /// The grid.
     pub grid: BasinGrid,
-    /// Row-major records.
+    /// Row-major records of the grid.
     pub records: Vec<Record>,
-    /// Attractors and the attractor of each cell.
+    /// Attractors and the attractor of each grid cell (`index` has one entry per cell; an
+    /// attractor's `count` is its number of cells, its means are over cells and probes).
     pub clustering: Clustering,
+    /// The record of each probe.
+    pub probe_records: Vec<Record>,
+    /// The attractor each probe reached.
+    pub probe_attractor: Vec<usize>,
     /// The identity tolerances used.
     pub tol: IdentityTolerance,
     /// Wall time of the engine, s.
@@ -94,17 +112,11 @@ impl BasinResult {
     pub fn share(&self, k: usize) -> f64 {
         self.clustering.attractors[k].count as f64 / self.records.len().max(1) as f64
     }
-
-    /// The attractor index of the cell containing (θ0, ω0).
-    pub fn attractor_at(&self, theta0: f64, omega0: f64) -> Option<usize> {
-        self.grid
-            .cell(theta0, omega0)
-            .map(|c| self.clustering.index[c] as usize)
-    }
 }
 
-/// Runs the basin job (built by [`BasinGrid::job`]) on `engine` and clusters the records; every
-/// periodic attractor gets its cycle recovered (for `attractors.json`).
+/// Runs the basin job (built by [`BasinGrid::job`], probes included) on `engine` in one batch and
+/// clusters the records of cells and probes together; every periodic attractor gets its cycle
+/// recovered (for `attractors.json`).
 pub fn compute(
     engine: &dyn Engine,
     job: &Job,
@@ -117,14 +129,32 @@ pub fn compute(
     let records = run_job(engine, job, plan, progress)?;
     let engine_s = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let clustering = cluster(&records, &tol, Cycles::All, &|i| {
+    let mut clustering = cluster(&records, &tol, Cycles::All, &|i| {
         record_cycle(job, plan, &records, i)
     });
+    let steps = instance_steps(job, plan, &records);
+    let cells = grid.cells();
+    let mut records = records;
+    let probe_records = records.split_off(cells);
+    let probe_attractor = clustering
+        .index
+        .split_off(cells)
+        .into_iter()
+        .map(|k| k as usize)
+        .collect();
+    for a in clustering.attractors.iter_mut() {
+        a.count = 0;
+    }
+    for &k in &clustering.index {
+        clustering.attractors[k as usize].count += 1;
+    }
     Ok(BasinResult {
         grid,
-        instance_steps: instance_steps(job, plan, &records),
+        instance_steps: steps,
         records,
         clustering,
+        probe_records,
+        probe_attractor,
         tol,
         engine_s,
         cluster_s: started.elapsed().as_secs_f64(),
@@ -277,10 +307,26 @@ pub fn write_outputs(
             })
         })
         .collect();
+    let probes: Vec<Value> = g
+        .probes
+        .iter()
+        .zip(&res.probe_records)
+        .zip(&res.probe_attractor)
+        .map(|((ic, r), &k)| {
+            json!({
+                "ic": ic,
+                "attractor": k,
+                "label": r.label,
+                "mean_theta_rad": finite(r.mean_theta),
+                "cell_attractor": res.grid.cell(ic[0], ic[1]).map(|c| res.clustering.index[c]),
+            })
+        })
+        .collect();
     let text = serde_json::to_string_pretty(&json!({
-        "note": "poincare_points: the stroboscopic cycle (theta rad, omega rad/s) at t = nT, recovered by re-integrating p periods in f64 from the representative cell's final state, starting at its smallest-theta point",
+        "note": "poincare_points: the stroboscopic cycle (theta rad, omega rad/s) at t = nT, recovered by re-integrating p periods in f64 from the representative cell's final state, starting at its smallest-theta point; probes: each probe IC, the attractor its own trajectory reached, and the attractor of the grid cell containing it (null outside the grid)",
         "identity_tolerance": res.tol,
         "attractors": list,
+        "probes": probes,
     }))? + "\n";
     io::atomic::write_atomic(&dir.join("attractors.json"), text.as_bytes())?;
 
