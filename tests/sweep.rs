@@ -20,7 +20,7 @@ fn sweep(values: Vec<f64>, direction: Direction) -> SweepResult {
     let spec = SweepSpec {
         axis: SweepAxis::Im,
         values,
-        fixed: 3.2,
+        fixed: vec![3.2],
         ic: [0.1, 0.0],
         direction,
     };
@@ -111,7 +111,7 @@ fn sweep_command_writes_outputs_and_rejects_bad_input() {
             "--axis",
             "f:3:3.4:3",
             "--im",
-            "0.2",
+            "0.2,0.25",
             "--direction",
             "both",
         ])
@@ -135,12 +135,24 @@ fn sweep_command_writes_outputs_and_rejects_bad_input() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 2 * 3);
+    assert_eq!(
+        csv.lines().count(),
+        1 + 4 * 3,
+        "two sweeps (0.2 and 0.25 A), up and down"
+    );
     let npy = std::fs::read(out.join("poincare.npy")).unwrap();
-    assert!(String::from_utf8_lossy(&npy[10..90]).contains("(2, 3, 20, 2)"));
+    assert!(String::from_utf8_lossy(&npy[10..90]).contains("(4, 3, 20, 2)"));
     let meta: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("meta.json")).unwrap()).unwrap();
-    assert_eq!(meta["sweep"]["branches"], serde_json::json!(["up", "down"]));
+    assert_eq!(
+        meta["sweep"]["branches"],
+        serde_json::json!([
+            {"direction": "up", "fixed": 0.2},
+            {"direction": "down", "fixed": 0.2},
+            {"direction": "up", "fixed": 0.25},
+            {"direction": "down", "fixed": 0.25}
+        ])
+    );
 
     for (args, needle) in [
         (vec!["sweep", "--axis", "x:0:1:4"], "axis 'x'"),
@@ -148,6 +160,10 @@ fn sweep_command_writes_outputs_and_rejects_bad_input() {
         (
             vec!["sweep", "--axis", "f:0:1:4"],
             "expected frequencies > 0 Hz",
+        ),
+        (
+            vec!["sweep", "--axis", "im:0:1:4", "--f", "3.2,x"],
+            "'x' is not a number",
         ),
         (
             vec!["sweep", "--axis", "im:0:1:4", "--im", "0.2"],

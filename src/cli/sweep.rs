@@ -50,6 +50,36 @@ pub fn sweep_axis(s: &str) -> Result<AxisArg, String> {
     Ok(AxisArg { axis, range })
 }
 
+/// A comma-separated list of finite numbers, each > 0 when `positive`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Values(pub Vec<f64>);
+
+fn values(s: &str, positive: bool) -> Result<Values, String> {
+    let v = s
+        .split(',')
+        .map(if positive {
+            parse::positive
+        } else {
+            parse::finite
+        })
+        .collect::<Result<Vec<f64>, String>>()?;
+    Ok(Values(v))
+}
+
+/// Parses `V1,V2,...` (Hz, each > 0).
+pub fn frequencies(s: &str) -> Result<Values, String> {
+    values(s, true)
+}
+
+/// Parses `V1,V2,...` (A).
+pub fn amplitudes(s: &str) -> Result<Values, String> {
+    values(s, false)
+}
+
+fn join(v: &[f64]) -> String {
+    v.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+}
+
 /// Arguments of `magpend sweep`.
 #[derive(Args, Debug)]
 pub struct SweepCmd {
@@ -65,12 +95,14 @@ pub struct SweepCmd {
     /// both ends included.
     #[arg(long, value_name = "im|f:MIN:MAX:N", default_value = "im:0:2:200", value_parser = sweep_axis, allow_hyphen_values = true)]
     axis: AxisArg,
-    /// Fixed forcing frequency of an I_m sweep, Hz [default: 3.2].
-    #[arg(long = "f", value_name = "HZ", value_parser = parse::positive, allow_negative_numbers = true)]
-    f: Option<f64>,
-    /// Fixed current amplitude of an f sweep, A [default: 0.2].
-    #[arg(long = "im", value_name = "AMPS", value_parser = parse::finite, allow_negative_numbers = true)]
-    im: Option<f64>,
+    /// Fixed forcing frequency of an I_m sweep, Hz [default: 3.2]; a list F1,F2,... runs one
+    /// sweep per frequency, all together.
+    #[arg(long = "f", value_name = "HZ[,HZ...]", value_parser = frequencies, allow_hyphen_values = true)]
+    f: Option<Values>,
+    /// Fixed current amplitude of an f sweep, A [default: 0.2]; a list I1,I2,... runs one sweep per
+    /// amplitude, all together.
+    #[arg(long = "im", value_name = "AMPS[,AMPS...]", value_parser = amplitudes, allow_hyphen_values = true)]
+    im: Option<Values>,
     /// `up`, `down`, `both` (continuation: each step from the previous step's final state) or
     /// `independent` (every step from --ic, all in one engine batch).
     #[arg(long, value_enum, default_value_t = Direction::Both)]
@@ -91,16 +123,16 @@ impl SweepCmd {
         }
         let fixed = match self.axis.axis {
             SweepAxis::Im => {
-                if let Some(im) = self.im {
-                    bail!("--im {im} conflicts with --axis im:...: expected --f for the fixed frequency of an I_m sweep");
+                if let Some(Values(im)) = &self.im {
+                    bail!("--im {} conflicts with --axis im:...: expected --f for the fixed frequency of an I_m sweep", join(im));
                 }
-                self.f.unwrap_or(DEFAULT_F)
+                self.f.clone().map_or(vec![DEFAULT_F], |v| v.0)
             }
             SweepAxis::F => {
-                if let Some(f) = self.f {
-                    bail!("--f {f} conflicts with --axis f:...: expected --im for the fixed amplitude of an f sweep");
+                if let Some(Values(f)) = &self.f {
+                    bail!("--f {} conflicts with --axis f:...: expected --im for the fixed amplitude of an f sweep", join(f));
                 }
-                self.im.unwrap_or(DEFAULT_IM)
+                self.im.clone().map_or(vec![DEFAULT_IM], |v| v.0)
             }
         };
         let params = self.params.load()?;
@@ -121,11 +153,12 @@ impl SweepCmd {
             ic: self.ic,
             direction: self.direction,
         };
-        let branches = if self.direction == Direction::Both {
+        let per_value = if self.direction == Direction::Both {
             2
         } else {
             1
         };
+        let branches = per_value * spec.fixed.len();
         let bar = Bar::new(
             (branches * spec.values.len()) as u64,
             "steps",
@@ -138,7 +171,7 @@ impl SweepCmd {
             "current": base.current,
             "duty": base.duty,
             "axis": {"name": self.axis.axis, "min": self.axis.range.min, "max": self.axis.range.max, "n": self.axis.range.n},
-            "fixed": fixed,
+            "fixed": spec.fixed,
             "direction": self.direction,
             "ic": {"theta0_rad": self.ic[0], "omega0_rad_per_s": self.ic[1]},
             "engine": res.engine,

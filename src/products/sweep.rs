@@ -9,6 +9,8 @@
 //!   Steps are sequential by nature, so all branches (up and down, and the branches of several
 //!   sweeps) advance together: step k of every branch is one engine batch ([`continuation`]).
 //! - **Independent**: every step from the initial condition, all steps in one engine batch.
+//! - Several values of the fixed parameter make several sweeps, run together in the same batches:
+//!   one branch per (fixed value, direction), in that order.
 //! - Every step runs the Plan (adaptive transient and classification) on the engine. The engine's
 //!   record keeps one canonical Poincaré point only, so the orbit diagram's points are recovered
 //!   on the CPU f64 reference path from the step's final state ([`strobe_points`]), in parallel
@@ -84,8 +86,8 @@ pub struct SweepSpec {
     pub axis: SweepAxis,
     /// The swept values, ascending.
     pub values: Vec<f64>,
-    /// The other parameter (f in Hz or I_m in A).
-    pub fixed: f64,
+    /// The other parameter (f in Hz or I_m in A): one sweep per value, all run together.
+    pub fixed: Vec<f64>,
     /// Initial condition (θ0, ω0), rad and rad/s.
     pub ic: [f64; 2],
     /// How steps are chained.
@@ -97,6 +99,8 @@ pub struct SweepSpec {
 pub struct BranchResult {
     /// `up`, `down` or `independent`.
     pub name: &'static str,
+    /// The value of the other parameter (f in Hz or I_m in A).
+    pub fixed: f64,
     /// Point indices in the order they ran.
     pub order: Vec<usize>,
     /// The record of each point.
@@ -187,28 +191,40 @@ pub fn compute(
     progress: &dyn Progress,
 ) -> Result<SweepResult> {
     let n = spec.values.len();
-    let inst = |i: usize| spec.axis.instance(spec.values[i], spec.fixed, spec.ic);
     let started = Instant::now();
-    let (names, orders): (Vec<&'static str>, Vec<Vec<usize>>) = match spec.direction {
-        Direction::Up => (vec!["up"], vec![(0..n).collect()]),
-        Direction::Down => (vec!["down"], vec![(0..n).rev().collect()]),
-        Direction::Both => (
-            vec!["up", "down"],
-            vec![(0..n).collect(), (0..n).rev().collect()],
-        ),
-        Direction::Independent => (vec!["independent"], vec![(0..n).collect()]),
+    let directions: Vec<(&'static str, Vec<usize>)> = match spec.direction {
+        Direction::Up => vec![("up", (0..n).collect())],
+        Direction::Down => vec![("down", (0..n).rev().collect())],
+        Direction::Both => vec![("up", (0..n).collect()), ("down", (0..n).rev().collect())],
+        Direction::Independent => vec![("independent", (0..n).collect())],
     };
+    // Every (fixed value, direction) pair is a branch.
+    let plan_of: Vec<(&'static str, f64, Vec<usize>)> = spec
+        .fixed
+        .iter()
+        .flat_map(|&v| {
+            directions
+                .iter()
+                .map(move |(name, order)| (*name, v, order.clone()))
+        })
+        .collect();
+    let seqs: Vec<Vec<Instance>> = plan_of
+        .iter()
+        .map(|(_, v, order)| {
+            order
+                .iter()
+                .map(|&i| spec.axis.instance(spec.values[i], *v, spec.ic))
+                .collect()
+        })
+        .collect();
     let run_order: Vec<Vec<Record>> = if spec.direction == Direction::Independent {
         let job = Job {
-            instances: (0..n).map(inst).collect(),
+            instances: seqs.concat(),
             ..base.clone()
         };
-        vec![run_job(engine, &job, plan, progress)?]
+        let all = run_job(engine, &job, plan, progress)?;
+        all.chunks(n).map(<[Record]>::to_vec).collect()
     } else {
-        let seqs: Vec<Vec<Instance>> = orders
-            .iter()
-            .map(|o| o.iter().map(|&i| inst(i)).collect())
-            .collect();
         continuation(engine, base, plan, &seqs, progress)?
     };
     let engine_s = started.elapsed().as_secs_f64();
@@ -216,13 +232,15 @@ pub fn compute(
     let started = Instant::now();
     let mut steps = 0u64;
     let mut branches = Vec::new();
-    for ((name, order), recs) in names.into_iter().zip(orders).zip(run_order) {
+    for ((name, fixed, order), recs) in plan_of.into_iter().zip(run_order) {
         let mut records = vec![recs[0]; n];
         for (&i, r) in order.iter().zip(&recs) {
             records[i] = *r;
         }
         let job = Job {
-            instances: (0..n).map(inst).collect(),
+            instances: (0..n)
+                .map(|i| spec.axis.instance(spec.values[i], fixed, spec.ic))
+                .collect(),
             ..base.clone()
         };
         steps += instance_steps(&job, plan, &records);
@@ -256,6 +274,7 @@ pub fn compute(
             .collect();
         branches.push(BranchResult {
             name,
+            fixed,
             order,
             records,
             poincare,
@@ -272,12 +291,44 @@ pub fn compute(
     })
 }
 
-/// The colour of a branch in the figures: up blue, down red, independent black.
-pub fn branch_color(name: &str) -> RGBColor {
-    match name {
-        "up" => RGBColor(31, 119, 180),
-        "down" => RGBColor(214, 39, 40),
+/// Colours of the branches of several sweeps (Tableau 10), in branch order.
+const BRANCH_COLORS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// The colour of branch `k` in the figures: for one sweep, up blue, down red, independent black;
+/// for several, the Tableau 10 colours in branch order.
+pub fn branch_color(res: &SweepResult, k: usize) -> RGBColor {
+    if res.spec.fixed.len() > 1 {
+        return BRANCH_COLORS[k % BRANCH_COLORS.len()];
+    }
+    match res.branches[k].name {
+        "up" => BRANCH_COLORS[0],
+        "down" => BRANCH_COLORS[1],
         _ => RGBColor(0, 0, 0),
+    }
+}
+
+/// The legend name of branch `k`: its direction, and the fixed value when there are several.
+fn branch_label(res: &SweepResult, k: usize) -> String {
+    let b = &res.branches[k];
+    if res.spec.fixed.len() > 1 {
+        let unit = match res.spec.axis {
+            SweepAxis::Im => "Hz",
+            SweepAxis::F => "A",
+        };
+        format!("{} {} {unit}", b.name, b.fixed)
+    } else {
+        b.name.to_string()
     }
 }
 
@@ -326,6 +377,7 @@ pub fn write_outputs(
 
     let header = [
         "branch",
+        "fixed",
         "index",
         "run_order",
         "param",
@@ -346,6 +398,7 @@ pub fn write_outputs(
             let r = &b.records[i];
             vec![
                 b.name.to_string(),
+                b.fixed.to_string(),
                 i.to_string(),
                 run[i].to_string(),
                 format!("{:.10e}", spec.values[i]),
@@ -365,6 +418,7 @@ pub fn write_outputs(
             b.poincare[i].iter().map(move |p| {
                 vec![
                     b.name.to_string(),
+                    b.fixed.to_string(),
                     i.to_string(),
                     format!("{:.10e}", spec.values[i]),
                     format!("{:.10e}", p[0]),
@@ -375,7 +429,14 @@ pub fn write_outputs(
     });
     io::csv::write_rows(
         &dir.join("poincare.csv"),
-        &["branch", "index", "param", "theta_rad", "omega_rad_per_s"],
+        &[
+            "branch",
+            "fixed",
+            "index",
+            "param",
+            "theta_rad",
+            "omega_rad_per_s",
+        ],
         rows,
     )?;
 
@@ -388,6 +449,10 @@ pub fn write_outputs(
         base.model.name(),
         base.current.name(),
         spec.fixed
+            .iter()
+            .map(f64::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     let x_range = Some((spec.values[0], spec.values[n - 1]));
     let mut orbit = XyFigure::new(
@@ -396,13 +461,14 @@ pub fn write_outputs(
         "Poincaré θ (rad)",
     );
     orbit.x_range = x_range;
-    for b in &res.branches {
+    for (k, b) in res.branches.iter().enumerate() {
         let pts: Vec<(f64, f64)> = (0..n)
             .flat_map(|i| b.poincare[i].iter().map(move |p| (spec.values[i], p[0])))
             .collect();
         // Down dots smaller, so both branches show where they coincide.
         let radius = if b.name == "down" { 1 } else { 2 };
-        orbit = orbit.with(pts, Mark::Dots(radius), branch_color(b.name), Some(b.name));
+        let label = branch_label(res, k);
+        orbit = orbit.with(pts, Mark::Dots(radius), branch_color(res, k), Some(&label));
     }
     write_png(&dir.join("orbit.png"), &orbit)?;
     let mut amp = XyFigure::new(
@@ -411,25 +477,25 @@ pub fn write_outputs(
         "θ (rad)",
     );
     amp.x_range = x_range;
-    for b in &res.branches {
+    for (k, b) in res.branches.iter().enumerate() {
         let line = |get: &dyn Fn(&Record) -> f64| -> Vec<(f64, f64)> {
             (0..n)
                 .map(|i| (spec.values[i], get(&b.records[i])))
                 .collect()
         };
-        let c = branch_color(b.name);
+        let (c, label) = (branch_color(res, k), branch_label(res, k));
         amp = amp
             .with(
                 line(&|r| r.amplitude),
                 Mark::Line(2),
                 c,
-                Some(&format!("θm {}", b.name)),
+                Some(&format!("θm {label}")),
             )
             .with(
                 line(&|r| r.mean_theta),
                 Mark::Dashed(2),
                 c,
-                Some(&format!("mean θ {}", b.name)),
+                Some(&format!("mean θ {label}")),
             );
     }
     write_png(&dir.join("amplitude.png"), &amp)?;
@@ -445,10 +511,10 @@ pub fn write_outputs(
                 "axis": spec.axis,
                 "values": "MIN + k (MAX - MIN)/(N - 1), k = 0..N-1: both ends included",
                 "n": n,
-                "fixed": {"name": fixed_name, "unit": fixed_unit, "value": spec.fixed},
+                "fixed": {"name": fixed_name, "unit": fixed_unit, "values": spec.fixed},
                 "ic": spec.ic,
                 "direction": spec.direction,
-                "branches": res.branches.iter().map(|b| b.name).collect::<Vec<_>>(),
+                "branches": res.branches.iter().map(|b| json!({"direction": b.name, "fixed": b.fixed})).collect::<Vec<_>>(),
                 "continuation": "each step starts from the previous step's final state (end of a period); step 0, and a step after a diverged one, from the initial condition; all branches advance together, one engine batch per step",
                 "poincare_points": "re-integrated in f64 on the CPU from each step's final state: p periods for a step labelled period p, samples periods for a chaotic step",
             },
