@@ -22,7 +22,7 @@ use crate::engine::{instance_steps, run_job, Engine, Progress};
 use crate::io::{self, npy};
 use crate::job::{Instance, Job, Plan, Record};
 use crate::render::plot::{write_png, Mark, XyFigure};
-use anyhow::Result;
+use anyhow::{bail, Result};
 use plotters::style::RGBColor;
 use rayon::prelude::*;
 use serde_json::{json, Value};
@@ -191,6 +191,12 @@ pub fn compute(
     progress: &dyn Progress,
 ) -> Result<SweepResult> {
     let n = spec.values.len();
+    if n == 0 || spec.fixed.is_empty() {
+        bail!(
+            "a sweep of {n} points at {} fixed values: expected at least one of each",
+            spec.fixed.len()
+        );
+    }
     let started = Instant::now();
     let directions: Vec<(&'static str, Vec<usize>)> = match spec.direction {
         Direction::Up => vec![("up", (0..n).collect())],
