@@ -207,7 +207,7 @@ fn clustering_a_million_records_is_linear_in_memory() {
 }
 
 /// Fig 20b: charges, square current, f = 3.2 Hz, I_m = 0.17 A.
-fn fig20b(n: usize) -> magpend::products::basins::BasinResult {
+fn fig20b(n: usize, precision: Precision) -> magpend::products::basins::BasinResult {
     let grid = BasinGrid {
         theta: AxisSpec {
             min: -0.5,
@@ -229,7 +229,7 @@ fn fig20b(n: usize) -> magpend::products::basins::BasinResult {
         CurrentKind::Square,
         0.5,
     );
-    let engine = CpuEngine::new(Precision::F64, None).unwrap();
+    let engine = CpuEngine::new(precision, None).unwrap();
     compute(
         &engine,
         &job,
@@ -244,7 +244,7 @@ fn fig20b(n: usize) -> magpend::products::basins::BasinResult {
 #[test]
 fn fig20b_has_two_one_sided_basins() {
     let started = Instant::now();
-    let res = fig20b(12);
+    let res = fig20b(12, Precision::F64);
     assert_eq!(
         res.clustering.attractors.len(),
         2,
@@ -443,4 +443,34 @@ fn multistability_counts_coexisting_attractors_per_cell() {
         .len(),
         2
     );
+}
+
+#[test]
+fn fig20b_basins_agree_in_f32() {
+    // The CPU f32 engine is the GPU shaders' twin: the same two attractors, the same means.
+    let (a, b) = (fig20b(6, Precision::F64), fig20b(6, Precision::F32));
+    assert_eq!(
+        b.clustering.attractors.len(),
+        2,
+        "{:?}",
+        b.clustering.attractors
+    );
+    for (x, y) in a.clustering.attractors.iter().zip(&b.clustering.attractors) {
+        assert_eq!(x.kind, y.kind);
+        assert!(
+            (x.mean_theta - y.mean_theta).abs() < 1e-3,
+            "{} vs {}",
+            x.mean_theta,
+            y.mean_theta
+        );
+    }
+    assert_ne!(b.probe_attractor[0], b.probe_attractor[1]);
+    let same = a
+        .clustering
+        .index
+        .iter()
+        .zip(&b.clustering.index)
+        .filter(|(x, y)| x == y)
+        .count();
+    eprintln!("f32 and f64 agree on {same} of 36 cells");
 }
