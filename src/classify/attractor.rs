@@ -6,17 +6,18 @@
 //!   record whose bin is new joins a group found in one of the 8 neighbouring bins when that group's
 //!   representative point lies within the tolerance (so a quantisation boundary does not split an
 //!   attractor), else it starts a group of its own.
-//! - Two groups of the same period can still be one attractor seen through two different canonical
-//!   points (the smallest-θ point of the cycle flips when two points of the cycle have nearly equal
-//!   θ), or with different labels (an orbit spiralling into a 1-cycle passes the period test at a
-//!   lag of 4, 5 or 9 periods, where the spiral nearly returns, before it passes at lag 1). A [`Record`] holds one canonical point only, so the cycle is **recovered** by re-integrating
-//!   p periods from the record's final state (a stroboscopic point at the end of a period) on the CPU
-//!   f64 reference path ([`strobe_points`]): once per group, never per record, and only when there
-//!   is more than one periodic group (or always when all cycles are wanted). The recovered cycle is
-//!   reduced to its least period ([`least_cycle`]), which becomes the attractor's period. Groups whose
-//!   cycles coincide as sets (every point of each within the tolerance of a point of the other, so
-//!   the phase at which a cycle was sampled does not matter) are merged, again through a hash of
-//!   quantised cycle points.
+//! - Two groups can still be one attractor: seen through two different canonical points (the
+//!   smallest-θ point of the cycle flips when two points of the cycle have nearly equal θ), or
+//!   with different labels (an orbit spiralling into a 1-cycle passes the period test at a lag of
+//!   4, 5 or 9 periods, where the spiral nearly returns, before it passes at lag 1). A [`Record`]
+//!   holds one canonical point only, so the cycle is **recovered** by re-integrating p periods from
+//!   the record's final state (a stroboscopic point at the end of a period) on the CPU f64
+//!   reference path ([`strobe_points`]): once per group, never per record, and only when there is
+//!   more than one periodic group (or always when all cycles are wanted). The recovered cycle is
+//!   reduced to its least period ([`least_cycle`]), which becomes the attractor's period. Groups
+//!   whose cycles coincide as sets (every point of each within the tolerance of a point of the
+//!   other, so the phase at which a cycle was sampled does not matter) are merged, again through a
+//!   hash of quantised cycle points.
 //! - **Chaotic** records are grouped by side: mean θ below `−tol.side` (left), above `+tol.side`
 //!   (right), else both-sided.
 //! - **Diverged** records form one group.
