@@ -10,7 +10,7 @@ use crate::job::{AxisSpec, Instance, Job, Plan, Record};
 use crate::model::{CurrentKind, Params, TorqueModel};
 use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
 use crate::render::palette::{Rgb, DIVERGED};
-use anyhow::Result;
+use anyhow::{bail, Result};
 use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
@@ -125,6 +125,15 @@ pub fn compute(
     tol: IdentityTolerance,
     progress: &dyn Progress,
 ) -> Result<BasinResult> {
+    let expected = grid.cells() + grid.probes.len();
+    if job.instances.len() != expected {
+        bail!(
+            "the basin job has {} instances: expected {expected} ({} cells and {} probes)",
+            job.instances.len(),
+            grid.cells(),
+            grid.probes.len()
+        );
+    }
     let started = Instant::now();
     let records = run_job(engine, job, plan, progress)?;
     let engine_s = started.elapsed().as_secs_f64();
