@@ -2,10 +2,12 @@
 //! command's outputs and errors.
 
 use assert_cmd::Command;
+use magpend::classify::attractor::IdentityTolerance;
 use magpend::engine::cpu::{CpuEngine, Precision};
 use magpend::engine::Counter;
-use magpend::job::{Job, Plan};
+use magpend::job::{AxisSpec, Job, Plan};
 use magpend::model::{CurrentKind, Params, TorqueModel};
+use magpend::products::basins::{self, BasinGrid};
 use magpend::products::sweep::{compute, Direction, SweepAxis, SweepResult, SweepSpec};
 use std::time::Instant;
 
@@ -61,8 +63,50 @@ fn sine_charges_at_3_2_hz_is_period_2_at_0_2_amp() {
 #[test]
 fn up_and_down_agree_where_monostable() {
     // Monostable over θ0 ∈ [−0.5, 0.5], ω0 ∈ [−1, 1]: `magpend basins --f 3.2 --im I` on 8×8 grids
-    // finds a single period-2 attractor at I = 0.03, 0.06 and 0.1 A.
+    // finds a single period-2 attractor at I = 0.03, 0.06 and 0.1 A; checked here on 4×4 grids at
+    // both ends of the range.
     let started = Instant::now();
+    for im in [0.04, 0.1] {
+        let grid = BasinGrid {
+            theta: AxisSpec {
+                min: -0.5,
+                max: 0.5,
+                n: 4,
+            },
+            omega: AxisSpec {
+                min: -1.0,
+                max: 1.0,
+                n: 4,
+            },
+            f: 3.2,
+            im,
+            probes: vec![],
+        };
+        let job = grid.job(
+            Params::paper(),
+            TorqueModel::Charges,
+            CurrentKind::Sine,
+            0.5,
+        );
+        let engine = CpuEngine::new(Precision::F64, None).unwrap();
+        let tol = IdentityTolerance::default();
+        let b = basins::compute(
+            &engine,
+            &job,
+            &Plan::default(),
+            grid,
+            tol,
+            &Counter::default(),
+        )
+        .unwrap();
+        let kinds: Vec<String> = b
+            .clustering
+            .attractors
+            .iter()
+            .map(|a| a.kind.name())
+            .collect();
+        assert_eq!(kinds, ["period-2"], "not monostable at {im} A");
+    }
     let res = sweep(vec![0.04, 0.06, 0.08, 0.1], Direction::Both);
     let (up, down) = (&res.branches[0], &res.branches[1]);
     assert_eq!((up.name, down.name), ("up", "down"));
