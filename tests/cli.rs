@@ -363,3 +363,53 @@ fn map_bad_inputs_give_one_line_errors() {
     );
     fails_with(&["map", "--tol-theta", "0"], "expected a finite number > 0");
 }
+
+/// `--ics K`: K initial conditions per cell, distinct attractors counted per cell (Fig 20b window).
+#[test]
+fn map_with_several_ics_counts_attractors_per_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().display().to_string();
+    magpend()
+        .args([
+            "map",
+            "--current",
+            "square",
+            "--f",
+            "3.0:3.4:2",
+            "--im",
+            "0.15:0.19:2",
+            "--ics",
+            "6",
+            "--quiet",
+            "--out",
+            &d,
+        ])
+        .assert()
+        .success();
+    for name in [
+        "label.npy",
+        "n_attractors.npy",
+        "multistability.png",
+        "multistability_figure.png",
+        "multistability.json",
+        "figure.png",
+    ] {
+        assert!(dir.path().join(name).is_file(), "{name} missing");
+    }
+    let n = std::fs::read(dir.path().join("n_attractors.npy")).unwrap();
+    let header = String::from_utf8_lossy(&n[..128]).to_string();
+    assert!(header.contains("'shape': (2, 2)"), "{header}");
+    // Fig 20b: both one-sided orbits coexist near f = 3.2 Hz, I_m = 0.17 A.
+    let counts: Vec<u32> = n[128..]
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert!(
+        counts.iter().all(|&c| c >= 1) && counts.iter().any(|&c| c >= 2),
+        "{counts:?}"
+    );
+    fails_with(
+        &["map", "--ics", "4", "--shard", "0/2"],
+        "computed in memory",
+    );
+}

@@ -4,11 +4,15 @@ use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, TileArgs};
 use super::parse::{self, AxisSpec};
 use super::progress::Bar;
 use super::signal;
+use crate::classify::attractor::IdentityTolerance;
 use crate::engine::tiled::TiledRun;
+use crate::engine::Engine;
 use crate::io;
 use crate::io::checkpoint::{Manifest, RunDir};
 use crate::job::tiles::{Shard, Tiling};
+use crate::job::Plan;
 use crate::products::map::{label_name, write_outputs, MapSpec, MapSummary, TileBands};
+use crate::products::multistability;
 use anyhow::{bail, Result};
 use clap::Args;
 use serde_json::json;
@@ -43,6 +47,12 @@ pub struct MapCmd {
     /// Initial condition THETA0,OMEGA0 of every cell, rad and rad/s.
     #[arg(long, value_name = "THETA0,OMEGA0", default_value = "0.1,0", value_parser = parse::ic, allow_hyphen_values = true)]
     ic: [f64; 2],
+    /// Initial conditions per cell. K > 1 also runs K − 1 Halton points of the box θ0 ∈ [−0.5, 0.5]
+    /// rad, ω0 ∈ [−1, 1] rad/s and writes n_attractors.npy, multistability.png,
+    /// multistability_figure.png and multistability.json; the other outputs keep --ic's records.
+    /// Multi-IC maps are computed in memory (no tiles, --resume or --shard).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = parse::count)]
+    ics: u32,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
@@ -72,7 +82,9 @@ impl MapCmd {
             bail!("--current dc has no forcing period to map: expected sine or square");
         }
         let cells = (self.f.n as u64).saturating_mul(self.im.n as u64);
-        let need = cells.saturating_mul(BYTES_PER_CELL);
+        let need = cells
+            .saturating_mul(BYTES_PER_CELL)
+            .saturating_mul(self.ics as u64);
         if let Some(avail) = available_memory() {
             if need > avail {
                 bail!(
@@ -96,6 +108,9 @@ impl MapCmd {
         let plan = self.plan.plan(&self.dynamics)?;
         let engine = self.engine.engine()?;
         io::atomic::prepare_dir(&self.out)?;
+        if self.ics > 1 {
+            return self.run_multistability(&spec, &plan, engine.as_ref());
+        }
         let tile = self
             .tiles
             .tile
@@ -166,6 +181,54 @@ impl MapCmd {
         )?;
         if !self.engine.quiet {
             report(&summary, outcome.resumed);
+        }
+        println!("wrote {}", self.out.display());
+        Ok(())
+    }
+}
+
+impl MapCmd {
+    /// `--ics K`: K initial conditions per cell in one in-memory engine job, the distinct
+    /// attractors counted per cell; the map outputs hold the first IC's records.
+    fn run_multistability(&self, spec: &MapSpec, plan: &Plan, engine: &dyn Engine) -> Result<()> {
+        if self.tiles.shard != Shard::ALL || self.tiles.resume {
+            bail!(
+                "--ics {} maps are computed in memory: expected no --shard or --resume with them",
+                self.ics
+            );
+        }
+        let job = spec.tile_job(&(0..self.f.n * self.im.n).collect::<Vec<_>>());
+        let ics =
+            multistability::default_ics(self.ic, self.ics as usize, &multistability::DEFAULT_BOX);
+        let tol = IdentityTolerance::default();
+        let bar = Bar::new(
+            (job.instances.len() * ics.len()) as u64,
+            "instances",
+            self.engine.quiet,
+        );
+        let res = multistability::compute(engine, &job, plan, &ics, tol, &bar);
+        bar.finish();
+        let res = res?;
+        let mut settings = spec.settings();
+        settings["engine"] = json!(res.engine);
+        settings["backend"] = json!(self.engine.backend);
+        settings["precision"] = json!(self.engine.precision);
+        settings["threads"] = json!(self.engine.threads);
+        settings["ics"] = json!(ics);
+        let first = res.first_records();
+        let mut summary = write_outputs(
+            &self.out,
+            spec,
+            plan,
+            &first,
+            res.engine_s + res.cluster_s,
+            &res.engine,
+            settings,
+        )?;
+        multistability::write_outputs(&self.out, &job, &res, &tol, self.f, self.im)?;
+        summary.instance_steps = res.instance_steps;
+        if !self.engine.quiet {
+            report(&summary, 0);
         }
         println!("wrote {}", self.out.display());
         Ok(())

@@ -1,5 +1,6 @@
 //! The command line: one module per subcommand, each a clap `Args` struct with a `run`.
 
+pub mod basins;
 pub mod common;
 pub mod convert;
 pub mod hb;
@@ -12,6 +13,7 @@ pub mod progress;
 pub mod signal;
 pub mod simulate;
 pub mod statics;
+pub mod sweep;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -32,6 +34,12 @@ enum Command {
     Map(map::MapCmd),
     /// Assemble a sharded map (`map --shard I/N`) from its shards' directories.
     Merge(merge::MergeCmd),
+    /// Basins of attraction over a θ0 × ω0 grid at fixed (f, I_m) (Fig 20b): basins.png,
+    /// basins_figure.png, attractor.npy, label.npy, attractors.json, meta.json.
+    Basins(basins::BasinsCmd),
+    /// A one-parameter orbit diagram and amplitude response along I_m or f, up/down continuation or
+    /// independent (Figs 6, 19, 23, 25): sweep.csv, poincare.csv, *.npy, orbit.png, amplitude.png, meta.json.
+    Sweep(sweep::SweepCmd),
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
@@ -55,6 +63,8 @@ impl Cli {
             Command::Map(c) => c.run(),
             Command::Merge(c) => c.run(),
             Command::Paper(c) => c.run(),
+            Command::Basins(c) => c.run(),
+            Command::Sweep(c) => c.run(),
             Command::Simulate(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),

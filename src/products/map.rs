@@ -74,6 +74,16 @@ pub trait RecordBands {
     fn band(&self, b: usize) -> Result<Vec<Record>>;
 }
 
+/// Records already in memory (a multi-IC map): one band.
+impl RecordBands for Vec<Record> {
+    fn bands(&self) -> usize {
+        1
+    }
+    fn band(&self, _: usize) -> Result<Vec<Record>> {
+        Ok(self.to_vec())
+    }
+}
+
 /// Records in saved tiles of a [`Tiling::Blocks`] map: band b is the b-th row of blocks, read
 /// through `load(tile, cells)`.
 pub struct TileBands<'a> {
