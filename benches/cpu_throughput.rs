@@ -3,7 +3,9 @@
 //! I_m ∈ [0, 5] A), IC (0.1, 0), N = max(400, ⌈T/2.5e-4⌉) rounded up to even.
 //!
 //! Each instance integrates 5 whole periods (a fixed plan with no transient), which averages
-//! about 8000 steps per instance over the grid; criterion reports elements/s = instance-steps/s.
+//! about 8000 steps per instance over the grid; the whole grid is one engine call (one tile), as
+//! in a map whose tiles are blocks of full frequency columns. Criterion reports elements/s =
+//! instance-steps/s.
 //! Run: `cargo bench --bench cpu_throughput`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -54,7 +56,7 @@ fn throughput(c: &mut Criterion) {
         );
         group.throughput(Throughput::Elements(steps));
         group.bench_function(format!("{precision:?}").to_lowercase(), |b| {
-            b.iter(|| run_job(&engine, &job, &plan, &Counter::default()).unwrap())
+            b.iter(|| engine.run(&job, &plan, 0..job.instances.len(), &Counter::default()).unwrap())
         });
     }
     group.finish();
