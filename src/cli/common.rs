@@ -147,9 +147,15 @@ impl PlanArgs {
 /// Which engine computes, and how.
 #[derive(Args, Debug, Clone)]
 pub struct EngineArgs {
-    /// Compute backend.
+    /// Compute backend: `cpu`; `gpu` (f32 WGSL kernels through wgpu, any adapter, software
+    /// included; errors are fatal); `auto` (a hardware GPU if there is one, else the CPU engine,
+    /// said on stderr).
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
+    /// GPU adapter for `--backend gpu|auto`: an index or part of a name from `magpend devices`
+    /// (naming a software adapter such as lavapipe lets `auto` use it).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub adapter: Option<String>,
     /// CPU engine precision: f64 (reference) or f32 (the GPU's twin).
     #[arg(long, value_enum, default_value_t = Precision::F64)]
     pub precision: Precision,
@@ -173,6 +179,7 @@ impl EngineArgs {
             backend: self.backend,
             precision: self.precision,
             threads: self.threads.map(|t| t as usize),
+            adapter: self.adapter.clone(),
         }
     }
 }

@@ -3,12 +3,14 @@
 pub mod common;
 pub mod map;
 pub mod convert;
+pub mod devices;
 pub mod hb;
 pub mod params_cmd;
 pub mod parse;
 pub mod progress;
 pub mod simulate;
 pub mod statics;
+pub mod verify;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -39,6 +41,11 @@ enum Command {
     Convert(convert::ConvertCmd),
     /// Print the parameter set in use with the derived σ, ε and natural frequency.
     Params(params_cmd::ParamsCmd),
+    /// List the GPU adapters wgpu can open (index, name, backend, type) for `--adapter`.
+    Devices(devices::DevicesCmd),
+    /// Cross-check the GPU engine against the CPU engine on this machine's GPU: functions,
+    /// trajectories and paper-plane maps; prints the agreement table and confusion matrices.
+    Verify(verify::VerifyCmd),
 }
 
 impl Cli {
@@ -51,6 +58,8 @@ impl Cli {
             Command::Statics(c) => c.run(),
             Command::Hb(c) => c.run(),
             Command::Convert(c) => c.run(),
+            Command::Devices(c) => c.run(),
+            Command::Verify(c) => c.run(),
         }
     }
 }

@@ -2,6 +2,7 @@
 //! about devices; the driver here cuts the job into tiles and reports progress.
 
 pub mod cpu;
+pub mod gpu;
 pub mod select;
 
 use crate::job::{Job, Plan, Record};

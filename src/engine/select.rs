@@ -1,15 +1,30 @@
 //! Which engine computes: the `--backend` choice and the engine it builds.
+//!
+//! `gpu` opens the adapter named by `--adapter` (any kind, software included) or else the best
+//! adapter there is (hardware first, then Mesa's lavapipe/llvmpipe); every failure is an error.
+//! `auto` opens a hardware GPU (or the named adapter) and falls back to the CPU engine, with one
+//! line on stderr, when there is none or when the GPU fails during the run.
 
 use super::cpu::{CpuEngine, Precision};
-use super::Engine;
+use super::gpu::{AdapterChoice, GpuEngine};
+use super::{Engine, Progress};
+use crate::job::{Job, Plan, Record};
 use anyhow::Result;
+use std::ops::Range;
+use std::sync::Mutex;
 
 /// The compute backend of a command that integrates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
+    /// A hardware GPU when there is one (or the `--adapter` named), else the CPU engine.
+    Auto,
     /// The CPU engine (SIMD lanes on all cores; f64 reference or f32).
     Cpu,
+    /// The GPU engine (f32 WGSL kernels through wgpu); software adapters allowed.
+    Gpu,
 }
 
 /// Everything needed to build an engine.
@@ -21,11 +36,85 @@ pub struct EngineChoice {
     pub precision: Precision,
     /// CPU threads (`None`: all cores).
     pub threads: Option<usize>,
+    /// GPU adapter by index or name (`None`: the best one the backend allows).
+    pub adapter: Option<String>,
 }
 
 /// Builds the chosen engine.
 pub fn build(choice: &EngineChoice) -> Result<Box<dyn Engine>> {
+    let named = choice.adapter.as_deref().map(AdapterChoice::Named);
     match choice.backend {
         Backend::Cpu => Ok(Box::new(CpuEngine::new(choice.precision, choice.threads)?)),
+        Backend::Gpu => Ok(Box::new(GpuEngine::new(
+            named.unwrap_or(AdapterChoice::Any),
+        )?)),
+        Backend::Auto => {
+            let cpu = CpuEngine::new(choice.precision, choice.threads)?;
+            match GpuEngine::new(named.unwrap_or(AdapterChoice::Hardware)) {
+                Ok(gpu) => {
+                    eprintln!("magpend: backend auto: using {}", gpu.describe());
+                    Ok(Box::new(Fallback {
+                        gpu,
+                        cpu,
+                        failed: Mutex::new(None),
+                    }))
+                }
+                Err(e) => {
+                    eprintln!("magpend: backend auto: no usable GPU ({e:#}); using the CPU engine");
+                    Ok(Box::new(cpu))
+                }
+            }
+        }
+    }
+}
+
+/// The GPU engine, falling back to the CPU engine for the rest of the job once it fails.
+struct Fallback {
+    gpu: GpuEngine,
+    cpu: CpuEngine,
+    failed: Mutex<Option<String>>,
+}
+
+impl Fallback {
+    fn failure(&self) -> Option<String> {
+        self.failed
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
+    }
+}
+
+impl Engine for Fallback {
+    fn describe(&self) -> String {
+        match self.failure() {
+            None => self.gpu.describe(),
+            Some(e) => format!("{} (after GPU failure: {e})", self.cpu.describe()),
+        }
+    }
+
+    fn tile_size(&self) -> usize {
+        self.gpu.tile_size()
+    }
+
+    fn run(
+        &self,
+        job: &Job,
+        plan: &Plan,
+        range: Range<usize>,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Record>> {
+        if self.failure().is_none() {
+            match self.gpu.run(job, plan, range.clone(), progress) {
+                Ok(records) => return Ok(records),
+                Err(e) => {
+                    let msg = format!("{e:#}");
+                    eprintln!(
+                        "magpend: backend auto: GPU failed ({msg}); continuing on the CPU engine"
+                    );
+                    *self.failed.lock().unwrap_or_else(|p| p.into_inner()) = Some(msg);
+                }
+            }
+        }
+        self.cpu.run(job, plan, range, progress)
     }
 }

@@ -1,0 +1,109 @@
+//! The GPU engine against the CPU engine, on whatever adapter wgpu finds (in CI: Mesa's lavapipe,
+//! software Vulkan). Without an adapter the tests print why and pass, unless
+//! `MAGPEND_REQUIRE_GPU=1`, when they fail.
+//!
+//! - per function (torques, friction, currents, vector field, one RK4 step; both models, all
+//!   currents) on random inputs: GPU vs CPU f32, relative error < 1e-5;
+//! - three periods (at 5–10 Hz) of 256 random trajectories: GPU vs the CPU f32 engine within
+//!   1e-4 rad (the CPU f32-vs-f64 difference is printed beside it);
+//! - boundary structs: Rust `repr(C)` sizes and offsets equal naga's WGSL layout;
+//! - 48×48 paper-plane maps, both models × sine and square: GPU vs CPU f64 labels, ≥ 98% on the
+//!   robust cells (f64 label unchanged when θ0 moves by 1e-9 rad), overall no worse than the f64
+//!   noise floor minus 3 points. To keep CI time reasonable the maps use a shortened but honest
+//!   plan (`verify::check_plan`: the default adaptive transient capped at 120 s and 600 periods
+//!   instead of 300 s and 3000); `magpend verify --max-time 300 --max-periods 3000` runs the
+//!   default caps.
+
+use magpend::engine::cpu::{CpuEngine, Precision};
+use magpend::engine::gpu::kernels::{LAYOUT_WGSL, MAP};
+use magpend::engine::gpu::layout::{rust_layouts, wgsl_layouts};
+use magpend::engine::gpu::verify::{self, check_functions, check_map, check_trajectories, report};
+use magpend::engine::gpu::{AdapterChoice, GpuEngine};
+use magpend::model::{CurrentKind, Params, TorqueModel};
+
+/// The GPU engine on the best adapter, or `None` (test skipped) when there is none and
+/// `MAGPEND_REQUIRE_GPU` is not `1`.
+fn gpu() -> Option<GpuEngine> {
+    match GpuEngine::new(AdapterChoice::Any) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var("MAGPEND_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("MAGPEND_REQUIRE_GPU=1 but no GPU adapter could be opened: {e:#}")
+        }
+        Err(e) => {
+            eprintln!("skipped: no GPU adapter ({e:#}); set MAGPEND_REQUIRE_GPU=1 to fail instead");
+            None
+        }
+    }
+}
+
+#[test]
+fn struct_layouts_match_wgsl() {
+    let rust = rust_layouts();
+    let names: Vec<&str> = rust.iter().map(|l| l.name.as_str()).collect();
+    let wgsl = wgsl_layouts(LAYOUT_WGSL.1, &names).unwrap();
+    assert_eq!(rust, wgsl);
+    // The full map kernel parses with the same layouts.
+    assert_eq!(wgsl_layouts(&MAP.source(), &names).unwrap(), rust);
+}
+
+#[test]
+fn functions_and_trajectories_match_cpu_f32() {
+    let Some(gpu) = gpu() else { return };
+    let params = Params::paper();
+    let functions = check_functions(&gpu, &params, 4096, 1).unwrap();
+    let trajectories = check_trajectories(&gpu, &params, 64, 3, 2).unwrap();
+    eprintln!(
+        "{}\n{}",
+        magpend::engine::Engine::describe(&gpu),
+        report(&functions, &trajectories, &[])
+    );
+    assert_eq!(functions.len(), 6, "every function group is compared");
+    for f in &functions {
+        assert!(
+            f.max_rel_err < verify::FUNCTION_TOLERANCE,
+            "{}: {:.2e} at {}",
+            f.group,
+            f.max_rel_err,
+            f.worst
+        );
+    }
+    assert!(
+        trajectories.max_theta_err < verify::TRAJECTORY_TOLERANCE,
+        "{trajectories:?}"
+    );
+}
+
+#[test]
+fn paper_plane_labels_match_cpu_f64() {
+    let Some(gpu) = gpu() else { return };
+    let params = Params::paper();
+    let cpu = CpuEngine::new(Precision::F64, None).unwrap();
+    let plan = verify::check_plan();
+    let mut maps = Vec::new();
+    for model in [TorqueModel::Charges, TorqueModel::Fitted] {
+        for current in [CurrentKind::Sine, CurrentKind::Square] {
+            maps.push(check_map(&gpu, &cpu, &params, model, current, 48, &plan).unwrap());
+        }
+    }
+    let functions = [];
+    let trajectories = verify::TrajectoryCheck {
+        instances: 0,
+        periods: 0,
+        max_theta_err: 0.0,
+        max_omega_err: 0.0,
+        max_stats_err: 0.0,
+        max_f32_vs_f64: 0.0,
+    };
+    eprintln!("{}", report(&functions, &trajectories, &maps));
+    for m in &maps {
+        assert!(
+            m.passes(),
+            "{} {}: robust {:.2}%, overall {:.2}%, floor {:.2}%",
+            m.model.name(),
+            m.current.name(),
+            100.0 * m.robust_agreement,
+            100.0 * m.overall,
+            100.0 * m.noise_floor
+        );
+    }
+}
