@@ -1,4 +1,4 @@
-// Entry point of the map kernel: one invocation integrates one instance for at most
+// Entry point of the map kernel: one invocation integrates one running instance for at most
 // `job.step_budget` RK4 steps per dispatch, carrying its state (GpuState and its ring window)
 // between dispatches, and writes its GpuRecord when it stops. Twin of the per-lane loop of
 // src/engine/cpu.rs (`group`): the same per-period bookkeeping and stopping rule.
@@ -14,6 +14,7 @@
 @group(0) @binding(4) var<storage, read_write> records: array<GpuRecord>;
 @group(0) @binding(5) var<storage, read_write> done_count: atomic<u32>;
 @group(0) @binding(6) var<storage, read> unit_sine: array<f32>;
+@group(0) @binding(7) var<storage, read> running: array<u32>;
 
 // Whether the tangent vector is integrated (Plan::lyapunov).
 override LYAPUNOV: bool = false;
@@ -27,10 +28,11 @@ fn is_check(inst: GpuInstance, n: u32) -> bool {
 
 @compute @workgroup_size(WG)
 fn map_main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let idx = gid.x;
-    if (idx >= job.n_instances) {
+    if (gid.x >= job.n_instances) {
         return;
     }
+    // The host lists the instances still running (compacted as instances finish).
+    let idx = running[gid.x];
     var st = states[idx];
     if ((st.flags & FLAG_DONE) != 0u) {
         return;

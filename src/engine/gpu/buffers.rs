@@ -30,6 +30,10 @@ pub struct MapBuffers {
     pub done_staging: wgpu::Buffer,
     /// The unit sine table (grows when a tile needs more).
     pub table: wgpu::Buffer,
+    /// Tile indices of the running instances, one `u32` per invocation.
+    pub active: wgpu::Buffer,
+    /// Readback of the states (to compact the active list).
+    pub states_staging: wgpu::Buffer,
     /// The bind group of the map kernel over these buffers.
     pub bind_group: wgpu::BindGroup,
 }
@@ -71,7 +75,7 @@ impl MapBuffers {
                 let states = buf(
                     "states",
                     bytes::<GpuState>(capacity),
-                    U::STORAGE | U::COPY_DST,
+                    U::STORAGE | U::COPY_DST | U::COPY_SRC,
                 );
                 let ring = buf("ring", bytes::<GpuSample>(ring_slots), U::STORAGE);
                 let records = buf(
@@ -91,10 +95,18 @@ impl MapBuffers {
                     bytes::<f32>(FIRST_TABLE_LEN),
                     U::STORAGE | U::COPY_DST,
                 );
+                let active = buf("active", bytes::<u32>(capacity), U::STORAGE | U::COPY_DST);
+                let states_staging = buf(
+                    "states staging",
+                    bytes::<GpuState>(capacity),
+                    U::MAP_READ | U::COPY_DST,
+                );
                 let bind_group = bind(
                     ctx,
                     layout,
-                    [&job, &instances, &states, &ring, &records, &done, &table],
+                    [
+                        &job, &instances, &states, &ring, &records, &done, &table, &active,
+                    ],
                 );
                 MapBuffers {
                     capacity,
@@ -108,6 +120,8 @@ impl MapBuffers {
                     records_staging,
                     done_staging,
                     table,
+                    active,
+                    states_staging,
                     bind_group,
                 }
             },
@@ -143,6 +157,7 @@ impl MapBuffers {
                     &self.records,
                     &self.done,
                     &self.table,
+                    &self.active,
                 ],
             );
         }
@@ -159,11 +174,11 @@ impl MapBuffers {
     }
 }
 
-/// The map kernel's bind group over its seven buffers, in binding order.
+/// The map kernel's bind group over its eight buffers, in binding order.
 fn bind(
     ctx: &GpuContext,
     layout: &wgpu::BindGroupLayout,
-    buffers: [&wgpu::Buffer; 7],
+    buffers: [&wgpu::Buffer; 8],
 ) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry> = buffers
         .iter()

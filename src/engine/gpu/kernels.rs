@@ -45,7 +45,7 @@ macro_rules! shader {
 pub const LAYOUT_WGSL: (&str, &str) = shader!("layout.wgsl");
 
 /// The map kernel (`shaders/map.wgsl`): bindings job, instances, states, ring, records, done count,
-/// unit sine table.
+/// unit sine table, active list.
 pub const MAP: Kernel = Kernel {
     name: "map",
     files: &[
@@ -64,6 +64,7 @@ pub const MAP: Kernel = Kernel {
         Binding::StorageMut,
         Binding::StorageMut,
         Binding::StorageMut,
+        Binding::Storage,
         Binding::Storage,
     ],
     overrides: &["MODEL", "CURRENT", "LYAPUNOV", "WG"],

@@ -76,7 +76,7 @@ pub struct GpuJob {
     pub theta_bound: f32,
     /// |ω| beyond this is runaway (job::plan::OMEGA_BOUND).
     pub omega_bound: f32,
-    /// Instances (or probe inputs) in this tile.
+    /// Invocations that do work: running instances listed in the active buffer, or probe inputs.
     pub n_instances: u32,
     /// Window S (ring entries per instance).
     pub samples: u32,

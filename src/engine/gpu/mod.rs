@@ -39,12 +39,17 @@ use std::time::{Duration, Instant};
 
 /// Most instances in one tile, whatever the limits allow (bounds memory and progress granularity).
 const MAX_TILE: usize = 1 << 18;
-/// Wall time one dispatch aims at; the step budget adapts to it (watchdogs allow about 2 s).
-const TARGET_DISPATCH: Duration = Duration::from_millis(250);
-/// RK4 steps per invocation in the first dispatch of a tile, before any timing is known.
-const FIRST_BUDGET: u32 = 256;
-/// Least and most RK4 steps per invocation per dispatch.
-const BUDGET_RANGE: (u32, u32) = (16, 1 << 20);
+/// Wall time one submission aims at; its steps adapt to it (desktop watchdogs allow about 2 s).
+const TARGET_SUBMIT: Duration = Duration::from_millis(250);
+/// RK4 steps per invocation in the first submission of a tile, before any timing is known.
+const FIRST_STEPS: u32 = 256;
+/// Most RK4 steps per invocation in one submission.
+const MAX_SUBMIT_STEPS: u32 = 1 << 20;
+/// Most RK4 steps per invocation in one dispatch. Mesa's llvmpipe/lavapipe stops any loop after
+/// 65535 iterations of its loop limiter (one RK4 step of this kernel costs 7 of them, a period
+/// test a few thousand), leaving the rest of the budget undone; 2048 steps stay well inside it.
+/// A submission is cut into dispatches of at most this many steps.
+const MAX_DISPATCH_STEPS: u32 = 2048;
 
 /// The GPU engine: one device with its map pipelines and buffers.
 pub struct GpuEngine {
@@ -202,18 +207,24 @@ impl GpuEngine {
             q.write_buffer(&bufs.instances, 0, bytemuck::cast_slice(&insts));
             q.write_buffer(&bufs.states, 0, bytemuck::cast_slice(&states));
             q.write_buffer(&bufs.done, 0, bytemuck::bytes_of(&0u32));
+            let all: Vec<u32> = (0..idx.len() as u32).collect();
+            q.write_buffer(&bufs.active, 0, bytemuck::cast_slice(&all));
         })?;
         Ok(uniform)
     }
 
-    /// One dispatch of `budget` steps per invocation over the tile; returns the done count after it.
-    fn dispatch(
+    /// One submission of `steps` RK4 steps per invocation over the tile, in dispatches of at most
+    /// `cap` steps; returns the steps given and the done count after it.
+    fn submit(
         &self,
         bufs: &MapBuffers,
         pipeline: &wgpu::ComputePipeline,
         uniform: GpuJob,
-        budget: u32,
-    ) -> Result<u32> {
+        steps: u32,
+        cap: u32,
+    ) -> Result<(u64, u32)> {
+        let count = steps.div_ceil(cap.max(1)).max(1);
+        let budget = steps.div_ceil(count);
         let uniform = GpuJob {
             step_budget: budget,
             ..uniform
@@ -234,12 +245,15 @@ impl GpuEngine {
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bufs.bind_group, &[]);
-                pass.dispatch_workgroups(groups, 1, 1);
+                for _ in 0..count {
+                    pass.dispatch_workgroups(groups, 1, 1);
+                }
             }
             self.ctx.queue.submit([enc.finish()]);
         })?;
         let bytes = self.ctx.read_back(&bufs.done, &bufs.done_staging, 4)?;
-        Ok(u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]))
+        let done = u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]);
+        Ok((budget as u64 * count as u64, done))
     }
 
     /// Runs the instances `idx` (at most one tile) to completion and returns their records.
@@ -266,17 +280,27 @@ impl GpuEngine {
             })
             .max()
             .unwrap_or(0);
-        let mut budget = FIRST_BUDGET;
+        let cap = dispatch_cap(job, plan, idx);
+        let mut steps = FIRST_STEPS;
         let (mut given, mut done, mut reported_steps) = (0u64, 0u32, 0u64);
+        // Invocations run only for the instances in the active list (all at first), which is
+        // compacted whenever a quarter of it has finished, so that the long-running instances of
+        // a tile do not keep mostly idle workgroups busy.
+        let (mut running, mut done_at_compaction) = (n as u32, 0u32);
         while (done as usize) < n {
             if given >= most_steps {
                 bail!(
-                    "GPU kernel on {} did not finish: {done} of {n} instances done after {given} steps (at most {most_steps} needed)",
-                    self.ctx.info.name
+                    "GPU kernel on {} did not finish: {done} of {n} instances done after {given} steps (at most {most_steps} needed){}",
+                    self.ctx.info.name,
+                    self.first_unfinished(bufs, job, plan, idx)
                 );
             }
             let started = Instant::now();
-            let now = self.dispatch(bufs, &pipeline, uniform, budget)?;
+            let active = GpuJob {
+                n_instances: running,
+                ..uniform
+            };
+            let (took, now) = self.submit(bufs, &pipeline, active, steps, cap)?;
             let elapsed = started.elapsed();
             if now < done || now as usize > n {
                 bail!(
@@ -284,14 +308,33 @@ impl GpuEngine {
                     self.ctx.info.name
                 );
             }
-            given += budget as u64;
-            // The instances still running took exactly `budget` steps; finished ones are counted
+            given += took;
+            // The instances still running took exactly `took` steps; finished ones are counted
             // exactly from their records at the end.
-            let running = (n - now as usize) as u64;
-            progress.done((now - done) as u64, running * budget as u64);
-            reported_steps += running * budget as u64;
+            let still = (n - now as usize) as u64;
+            progress.done((now - done) as u64, still * took);
+            reported_steps += still * took;
             done = now;
-            budget = next_budget(budget, elapsed);
+            steps = next_steps(steps, elapsed);
+            if (done as usize) < n && 4 * (done - done_at_compaction) >= running {
+                let states = self.read_states(bufs, n)?;
+                let list: Vec<u32> = (0..n as u32)
+                    .filter(|&i| states[i as usize].flags & layout::FLAG_DONE == 0)
+                    .collect();
+                if list.len() != n - done as usize {
+                    bail!(
+                        "GPU kernel on {} left inconsistent states ({} running, {} expected)",
+                        self.ctx.info.name,
+                        list.len(),
+                        n - done as usize
+                    );
+                }
+                self.ctx
+                    .queue
+                    .write_buffer(&bufs.active, 0, bytemuck::cast_slice(&list));
+                running = list.len() as u32;
+                done_at_compaction = done;
+            }
         }
         let bytes = self.ctx.read_back(
             &bufs.records,
@@ -309,8 +352,43 @@ impl GpuEngine {
         Ok(records)
     }
 
+    /// The states of the first `n` instances of the tile.
+    fn read_states(&self, bufs: &MapBuffers, n: usize) -> Result<Vec<GpuState>> {
+        let size = (n * size_of::<GpuState>()) as u64;
+        let bytes = self
+            .ctx
+            .read_back(&bufs.states, &bufs.states_staging, size)?;
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    /// ": instance i (f, I_m) at period p of last, step k, flags" for the first unfinished
+    /// instance of the tile (for the error message of a kernel that did not finish).
+    fn first_unfinished(&self, bufs: &MapBuffers, job: &Job, plan: &Plan, idx: &[usize]) -> String {
+        let Ok(states) = self.read_states(bufs, idx.len()) else {
+            return String::new();
+        };
+        states
+            .iter()
+            .zip(idx)
+            .find(|(st, _)| st.flags & layout::FLAG_DONE == 0)
+            .map(|(st, &i)| {
+                let inst = job.instances[i];
+                format!(
+                    "; instance {i} (f {} Hz, I_m {} A) is at period {} of {}, step {} of {}, flags {}",
+                    inst.f,
+                    inst.amplitude,
+                    st.periods,
+                    plan.schedule(inst.f).last,
+                    st.k,
+                    plan.steps(inst.f).get(),
+                    st.flags
+                )
+            })
+            .unwrap_or_default()
+    }
+
     /// Wall time of the map kernel alone: the instances of `job` (one tile at most) uploaded, then
-    /// `steps` RK4 steps per instance in dispatches of the adaptive budget (the instances must not
+    /// `steps` RK4 steps per instance in submissions of the adaptive size (the instances must not
     /// stop before, e.g. under a long fixed transient). For throughput benchmarks.
     pub fn time_kernel(&self, job: &Job, plan: &Plan, steps: u32) -> Result<Duration> {
         let n = job.instances.len();
@@ -329,13 +407,13 @@ impl GpuEngine {
         let uniform = self.upload(bufs, job, plan, &idx)?;
         self.ctx.wait()?;
         let started = Instant::now();
-        let (mut left, mut budget) = (steps, FIRST_BUDGET);
+        let cap = dispatch_cap(job, plan, &idx);
+        let (mut left, mut chunk) = (steps, FIRST_STEPS);
         while left > 0 {
-            let b = budget.min(left);
             let t = Instant::now();
-            self.dispatch(bufs, &pipeline, uniform, b)?;
-            budget = next_budget(b, t.elapsed());
-            left -= b;
+            let (took, _) = self.submit(bufs, &pipeline, uniform, chunk.min(left), cap)?;
+            chunk = next_steps(chunk, t.elapsed());
+            left -= took.min(left as u64) as u32;
         }
         Ok(started.elapsed())
     }
@@ -378,11 +456,22 @@ impl GpuEngine {
     }
 }
 
-/// The step budget of the next dispatch: scaled towards [`TARGET_DISPATCH`], at most ×4 at a time.
-fn next_budget(budget: u32, elapsed: Duration) -> u32 {
-    let ratio = TARGET_DISPATCH.as_secs_f64() / elapsed.as_secs_f64().max(1e-6);
-    let next = (budget as f64 * ratio.clamp(0.25, 4.0)) as u32;
-    next.clamp(BUDGET_RANGE.0, BUDGET_RANGE.1)
+/// Most steps per dispatch for the instances `idx`: [`MAX_DISPATCH_STEPS`], and at most four
+/// periods of the shortest N, so that a dispatch holds at most five period ends (period tests).
+fn dispatch_cap(job: &Job, plan: &Plan, idx: &[usize]) -> u32 {
+    let min_n = idx
+        .iter()
+        .map(|&i| plan.steps(job.instances[i].f).get())
+        .min()
+        .unwrap_or(MAX_DISPATCH_STEPS);
+    MAX_DISPATCH_STEPS.min(4 * min_n)
+}
+
+/// The steps of the next submission: scaled towards [`TARGET_SUBMIT`], at most ×4 at a time.
+fn next_steps(steps: u32, elapsed: Duration) -> u32 {
+    let ratio = TARGET_SUBMIT.as_secs_f64() / elapsed.as_secs_f64().max(1e-6);
+    let next = (steps as f64 * ratio.clamp(0.25, 4.0)) as u32;
+    next.clamp(16, MAX_SUBMIT_STEPS)
 }
 
 /// The CPU engine's record from the kernel's.
