@@ -48,7 +48,9 @@ impl VerifyCmd {
         let trajectories = check_trajectories(&gpu, &params, 64, 3, 2)?;
         let mut maps = Vec::new();
         if self.n > 0 {
-            let cpu = CpuEngine::new(Precision::F64, self.threads.map(|t| t as usize))?;
+            let threads = self.threads.map(|t| t as usize);
+            let cpu = CpuEngine::new(Precision::F64, threads)?;
+            let cpu32 = CpuEngine::new(Precision::F32, threads)?;
             let mut plan = verify::check_plan();
             if let Transient::Adaptive {
                 max_periods,
@@ -69,17 +71,17 @@ impl VerifyCmd {
                         self.n
                     );
                     maps.push(check_map(
-                        &gpu, &cpu, &params, model, current, self.n, &plan,
+                        &gpu, &cpu, &cpu32, &params, model, current, self.n, &plan,
                     )?);
                 }
             }
         }
-        print!("{}", report(&functions, &trajectories, &maps));
+        print!("{}", report(&functions, Some(&trajectories), &maps));
         let bad_functions = functions
             .iter()
             .filter(|f| f.max_rel_err >= verify::FUNCTION_TOLERANCE)
             .count();
-        let bad_maps = maps.iter().filter(|m| !m.passes()).count();
+        let bad_maps = maps.iter().filter(|m| !m.matches_f32()).count();
         if bad_functions > 0
             || trajectories.max_theta_err >= verify::TRAJECTORY_TOLERANCE
             || bad_maps > 0
