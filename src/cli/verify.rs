@@ -29,7 +29,7 @@ pub struct VerifyCmd {
     /// Most periods per map instance (the map command's default is 3000).
     #[arg(long, value_name = "PERIODS", default_value_t = 600, value_parser = parse::count, allow_negative_numbers = true)]
     max_periods: u32,
-    /// CPU threads of the f64 reference (default: all cores).
+    /// CPU threads of the reference engines, f64 and f32 (default: all cores).
     #[arg(long, value_name = "N", value_parser = parse::count)]
     threads: Option<u32>,
 }
