@@ -29,6 +29,12 @@ pub struct VerifyCmd {
     /// Most periods per map instance (the map command's default is 3000).
     #[arg(long, value_name = "PERIODS", default_value_t = 600, value_parser = parse::count, allow_negative_numbers = true)]
     max_periods: u32,
+    /// Only this torque model's maps (default: both).
+    #[arg(long, value_enum)]
+    model: Option<TorqueModel>,
+    /// Only this current's maps (default: sine and square).
+    #[arg(long, value_enum)]
+    current: Option<CurrentKind>,
     /// CPU threads of the reference engines, f64 and f32 (default: all cores).
     #[arg(long, value_name = "N", value_parser = parse::count)]
     threads: Option<u32>,
@@ -61,8 +67,19 @@ impl VerifyCmd {
                 *max_periods = self.max_periods.max(plan.samples);
                 *max_time = self.max_time;
             }
-            for model in [TorqueModel::Charges, TorqueModel::Fitted] {
-                for current in [CurrentKind::Sine, CurrentKind::Square] {
+            if self.current == Some(CurrentKind::Dc) {
+                bail!("--current dc has no forcing period to map: expected sine or square");
+            }
+            let models = [TorqueModel::Charges, TorqueModel::Fitted];
+            let currents = [CurrentKind::Sine, CurrentKind::Square];
+            for &model in models
+                .iter()
+                .filter(|&&m| self.model.is_none_or(|x| x == m))
+            {
+                for &current in currents
+                    .iter()
+                    .filter(|&&c| self.current.is_none_or(|x| x == c))
+                {
                     eprintln!(
                         "map {} {} ({}x{})...",
                         model.name(),
