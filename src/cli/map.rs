@@ -11,7 +11,7 @@ use crate::io;
 use crate::io::checkpoint::{Manifest, RunDir};
 use crate::job::tiles::{Shard, Tiling};
 use crate::job::Plan;
-use crate::products::map::{label_name, write_outputs, MapSpec, MapSummary, TileBands};
+use crate::products::map::{label_name, write_outputs, MapSpec, MapSummary, RunInfo, TileBands};
 use crate::products::multistability;
 use anyhow::{bail, Result};
 use clap::Args;
@@ -175,8 +175,11 @@ impl MapCmd {
             &spec,
             &plan,
             &bands,
-            wall_s,
-            &engine.describe(),
+            RunInfo {
+                wall_s,
+                engine: &engine.describe(),
+                computed_steps: Some(bar.steps()),
+            },
             settings,
         )?;
         if !self.engine.quiet {
@@ -216,17 +219,19 @@ impl MapCmd {
         settings["threads"] = json!(self.engine.threads);
         settings["ics"] = json!(ics);
         let first = res.first_records();
-        let mut summary = write_outputs(
+        let summary = write_outputs(
             &self.out,
             spec,
             plan,
             &first,
-            res.engine_s + res.cluster_s,
-            &res.engine,
+            RunInfo {
+                wall_s: res.engine_s + res.cluster_s,
+                engine: &res.engine,
+                computed_steps: Some(res.instance_steps),
+            },
             settings,
         )?;
         multistability::write_outputs(&self.out, &job, &res, &tol, self.f, self.im)?;
-        summary.instance_steps = res.instance_steps;
         if !self.engine.quiet {
             report(&summary, 0);
         }

@@ -2,7 +2,7 @@
 
 use crate::io::checkpoint::{first_difference, RunDir};
 use crate::job::Plan;
-use crate::products::map::{write_outputs, MapSpec, TileBands};
+use crate::products::map::{write_outputs, MapSpec, RunInfo, TileBands};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::json;
@@ -104,8 +104,11 @@ impl MergeCmd {
             &spec,
             &plan,
             &bands,
-            started.elapsed().as_secs_f64(),
-            &engine,
+            RunInfo {
+                wall_s: started.elapsed().as_secs_f64(),
+                engine: &engine,
+                computed_steps: Some(0),
+            },
             settings,
         )?;
         if !self.quiet {

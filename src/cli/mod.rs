@@ -3,6 +3,7 @@
 pub mod basins;
 pub mod common;
 pub mod convert;
+pub mod devices;
 pub mod hb;
 pub mod map;
 pub mod merge;
@@ -14,6 +15,7 @@ pub mod signal;
 pub mod simulate;
 pub mod statics;
 pub mod sweep;
+pub mod verify;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -54,6 +56,11 @@ enum Command {
     Paper(paper::PaperCmd),
     /// Print the parameter set in use with the derived σ, ε and natural frequency.
     Params(params_cmd::ParamsCmd),
+    /// List the GPU adapters wgpu can open (index, name, backend, type) for `--adapter`.
+    Devices(devices::DevicesCmd),
+    /// Cross-check the GPU engine against the CPU engine on this machine's GPU: functions,
+    /// trajectories and paper-plane maps; prints the agreement table and confusion matrices.
+    Verify(verify::VerifyCmd),
 }
 
 impl Cli {
@@ -70,6 +77,8 @@ impl Cli {
             Command::Statics(c) => c.run(),
             Command::Hb(c) => c.run(),
             Command::Convert(c) => c.run(),
+            Command::Devices(c) => c.run(),
+            Command::Verify(c) => c.run(),
         }
     }
 }

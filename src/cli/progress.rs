@@ -37,6 +37,11 @@ impl Bar {
         }
     }
 
+    /// Instance-steps reported so far (computed in this run, not resumed).
+    pub fn steps(&self) -> u64 {
+        self.steps.load(Ordering::Relaxed)
+    }
+
     /// Clears the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();

@@ -144,6 +144,8 @@ pub struct MapSummary {
     pub counts: Vec<(i8, usize)>,
     /// Instance-steps the records represent.
     pub instance_steps: u64,
+    /// Instance-steps computed in this run (less than `instance_steps` when tiles were resumed).
+    pub computed_steps: u64,
     /// Wall time of the computation, s.
     pub wall_s: f64,
     /// The engine's description.
@@ -151,9 +153,9 @@ pub struct MapSummary {
 }
 
 impl MapSummary {
-    /// Instance-steps per second of wall time.
+    /// Instance-steps computed per second of wall time.
     pub fn rate(&self) -> f64 {
-        self.instance_steps as f64 / self.wall_s.max(1e-9)
+        self.computed_steps as f64 / self.wall_s.max(1e-9)
     }
 }
 
@@ -164,6 +166,17 @@ pub fn label_name(label: i8) -> String {
         0 => "chaotic".into(),
         p => format!("period-{p}"),
     }
+}
+
+/// How the records were computed: wall time, engine, and the instance-steps computed in this run
+/// (`None`: all of them).
+pub struct RunInfo<'a> {
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// The engine's description.
+    pub engine: &'a str,
+    /// Instance-steps computed in this run.
+    pub computed_steps: Option<u64>,
 }
 
 /// The streamed arrays of a map.
@@ -185,10 +198,10 @@ pub fn write_outputs(
     spec: &MapSpec,
     plan: &Plan,
     records: &dyn RecordBands,
-    wall_s: f64,
-    engine: &str,
+    run: RunInfo<'_>,
     settings: Value,
 ) -> Result<MapSummary> {
+    let RunInfo { wall_s, engine, computed_steps } = run;
     let shape = [spec.im.n, spec.f.n];
     let (rows, cols) = (shape[0], shape[1]);
     let mut arrays = Arrays {
@@ -335,10 +348,12 @@ pub fn write_outputs(
         )?;
     }
 
+    let computed_steps = computed_steps.unwrap_or(instance_steps);
     let summary = MapSummary {
         shape,
         counts,
         instance_steps,
+        computed_steps,
         wall_s,
         engine: engine.to_string(),
     };
@@ -369,6 +384,7 @@ pub fn write_outputs(
                 "engine": engine,
                 "wall_time_s": wall_s,
                 "instance_steps": instance_steps,
+                "instance_steps_computed_this_run": computed_steps,
                 "instance_steps_per_s": summary.rate(),
             },
         }),

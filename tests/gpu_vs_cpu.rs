@@ -1,0 +1,106 @@
+//! The GPU engine against the CPU engine, on whatever adapter wgpu finds (in CI: Mesa's lavapipe,
+//! software Vulkan). Without an adapter the tests print why and pass, unless
+//! `MAGPEND_REQUIRE_GPU=1`, when they fail.
+//!
+//! - per function (torques, friction, currents, vector field, one RK4 step; both models, all
+//!   currents) on random inputs: GPU vs CPU f32, relative error < 1e-5;
+//! - three periods (at 5–10 Hz) of 256 random trajectories: GPU vs the CPU f32 engine within
+//!   1e-4 rad (the CPU f32-vs-f64 difference is printed beside it);
+//! - boundary structs: Rust `repr(C)` sizes and offsets equal naga's WGSL layout;
+//! - 48×48 paper-plane maps, both models × sine and square: labels vs CPU f64 on the robust cells
+//!   (f64 label unchanged when θ0 moves by 1e-9 rad) and overall, printed with the f64 noise floor
+//!   and the confusion matrix. Required: the GPU agrees with f64 as well as the CPU f32 engine
+//!   does, within 2 points, on both. The targets (≥ 98% on robust cells, overall ≥ floor −
+//!   3 points) are printed as met / not met: no f32 engine meets them here (see
+//!   `engine::gpu::verify`). To keep CI time reasonable the maps use a shortened but honest
+//!   plan (`verify::check_plan`: the default adaptive transient capped at 120 s and 600 periods
+//!   instead of 300 s and 3000); `magpend verify --max-time 300 --max-periods 3000` runs the
+//!   default caps.
+
+use magpend::engine::cpu::{CpuEngine, Precision};
+use magpend::engine::gpu::kernels::{LAYOUT_WGSL, MAP};
+use magpend::engine::gpu::layout::{rust_layouts, wgsl_layouts};
+use magpend::engine::gpu::verify::{self, check_functions, check_map, check_trajectories, report};
+use magpend::engine::gpu::{AdapterChoice, GpuEngine};
+use magpend::model::{CurrentKind, Params, TorqueModel};
+
+/// The GPU engine on the best adapter, or `None` (test skipped) when there is none and
+/// `MAGPEND_REQUIRE_GPU` is not `1`.
+fn gpu() -> Option<GpuEngine> {
+    match GpuEngine::new(AdapterChoice::Any) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var("MAGPEND_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("MAGPEND_REQUIRE_GPU=1 but no GPU adapter could be opened: {e:#}")
+        }
+        Err(e) => {
+            eprintln!("skipped: no GPU adapter ({e:#}); set MAGPEND_REQUIRE_GPU=1 to fail instead");
+            None
+        }
+    }
+}
+
+#[test]
+fn struct_layouts_match_wgsl() {
+    let rust = rust_layouts();
+    let names: Vec<&str> = rust.iter().map(|l| l.name.as_str()).collect();
+    let wgsl = wgsl_layouts(LAYOUT_WGSL.1, &names).unwrap();
+    assert_eq!(rust, wgsl);
+    // The full map kernel parses with the same layouts.
+    assert_eq!(wgsl_layouts(&MAP.source(), &names).unwrap(), rust);
+}
+
+#[test]
+fn functions_and_trajectories_match_cpu_f32() {
+    let Some(gpu) = gpu() else { return };
+    let params = Params::paper();
+    let functions = check_functions(&gpu, &params, 4096, 1).unwrap();
+    let trajectories = check_trajectories(&gpu, &params, 64, 3, 2).unwrap();
+    eprintln!(
+        "{}\n{}",
+        magpend::engine::Engine::describe(&gpu),
+        report(&functions, Some(&trajectories), &[])
+    );
+    assert_eq!(functions.len(), 6, "every function group is compared");
+    for f in &functions {
+        assert!(
+            f.max_rel_err < verify::FUNCTION_TOLERANCE,
+            "{}: {:.2e} at {}",
+            f.group,
+            f.max_rel_err,
+            f.worst
+        );
+    }
+    assert!(
+        trajectories.max_theta_err < verify::TRAJECTORY_TOLERANCE,
+        "{trajectories:?}"
+    );
+}
+
+#[test]
+fn paper_plane_labels_match_cpu_f64() {
+    let Some(gpu) = gpu() else { return };
+    let params = Params::paper();
+    let cpu = CpuEngine::new(Precision::F64, None).unwrap();
+    let cpu32 = CpuEngine::new(Precision::F32, None).unwrap();
+    let plan = verify::check_plan();
+    let mut maps = Vec::new();
+    for model in [TorqueModel::Charges, TorqueModel::Fitted] {
+        for current in [CurrentKind::Sine, CurrentKind::Square] {
+            maps.push(check_map(&gpu, &cpu, &cpu32, &params, model, current, 48, &plan).unwrap());
+        }
+    }
+    eprintln!("{}", report(&[], None, &maps));
+    for m in &maps {
+        assert!(
+            m.matches_f32(),
+            "{} {}: GPU robust {:.2}% (CPU f32 {:.2}%), overall {:.2}% (CPU f32 {:.2}%), floor {:.2}%",
+            m.model.name(),
+            m.current.name(),
+            100.0 * m.robust_agreement,
+            100.0 * m.f32_robust_agreement,
+            100.0 * m.overall,
+            100.0 * m.f32_overall,
+            100.0 * m.noise_floor
+        );
+    }
+}
