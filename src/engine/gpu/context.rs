@@ -211,7 +211,7 @@ impl GpuContext {
     }
 
     /// Runs `f` inside validation and out-of-memory error scopes; a captured error becomes
-    /// "`what`: <the error in one line>".
+    /// "`what`: the error in one line".
     pub fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);

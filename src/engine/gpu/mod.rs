@@ -45,10 +45,12 @@ const TARGET_SUBMIT: Duration = Duration::from_millis(250);
 const FIRST_STEPS: u32 = 256;
 /// Most RK4 steps per invocation in one submission.
 const MAX_SUBMIT_STEPS: u32 = 1 << 20;
-/// Most RK4 steps per invocation in one dispatch. Mesa's llvmpipe/lavapipe stops any loop after
-/// 65535 iterations of its loop limiter (one RK4 step of this kernel costs 7 of them, a period
-/// test a few thousand), leaving the rest of the budget undone; 2048 steps stay well inside it.
-/// A submission is cut into dispatches of at most this many steps.
+/// Most RK4 steps per invocation in one dispatch. Mesa's llvmpipe/lavapipe stops a shader's loops
+/// after 65535 counts of its loop limiter, leaving the rest of the budget undone (measured: a
+/// dispatch of any longer budget ran exactly 9363 steps, so one RK4 step costs 7 counts; a period
+/// test, at most 10 × S ring comparisons, costs some thousands more). 2048 steps plus at most five
+/// period ends ([`dispatch_cap`]) stay well inside it. A submission is cut into dispatches of at
+/// most this many steps.
 const MAX_DISPATCH_STEPS: u32 = 2048;
 
 /// The GPU engine: one device with its map pipelines and buffers.
