@@ -56,7 +56,11 @@ fn throughput(c: &mut Criterion) {
         );
         group.throughput(Throughput::Elements(steps));
         group.bench_function(format!("{precision:?}").to_lowercase(), |b| {
-            b.iter(|| engine.run(&job, &plan, 0..job.instances.len(), &Counter::default()).unwrap())
+            b.iter(|| {
+                engine
+                    .run(&job, &plan, 0..job.instances.len(), &Counter::default())
+                    .unwrap()
+            })
         });
     }
     group.finish();

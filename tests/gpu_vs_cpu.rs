@@ -7,7 +7,9 @@
 //! - three periods (at 5–10 Hz) of 256 random trajectories: GPU vs the CPU f32 engine within
 //!   1e-4 rad (the CPU f32-vs-f64 difference is printed beside it);
 //! - boundary structs: Rust `repr(C)` sizes and offsets equal naga's WGSL layout;
-//! - 48×48 paper-plane maps, both models × sine and square: labels vs CPU f64 on the robust cells
+//! - paper-plane maps (24×24 here, to keep the suite within CI's budget: the four 48×48 maps took
+//!   11 minutes on the 2-core machine; `magpend verify` runs them at 48×48), both models × sine
+//!   and square: labels vs CPU f64 on the robust cells
 //!   (f64 label unchanged when θ0 moves by 1e-9 rad) and overall, printed with the f64 noise floor
 //!   and the confusion matrix. Required: the GPU agrees with f64 as well as the CPU f32 engine
 //!   does, within 2 points, on both. The targets (≥ 98% on robust cells, overall ≥ floor −
@@ -76,6 +78,9 @@ fn functions_and_trajectories_match_cpu_f32() {
     );
 }
 
+/// Cells per axis of the cross-check maps.
+const MAP_N: usize = 24;
+
 #[test]
 fn paper_plane_labels_match_cpu_f64() {
     let Some(gpu) = gpu() else { return };
@@ -86,7 +91,9 @@ fn paper_plane_labels_match_cpu_f64() {
     let mut maps = Vec::new();
     for model in [TorqueModel::Charges, TorqueModel::Fitted] {
         for current in [CurrentKind::Sine, CurrentKind::Square] {
-            maps.push(check_map(&gpu, &cpu, &cpu32, &params, model, current, 48, &plan).unwrap());
+            maps.push(
+                check_map(&gpu, &cpu, &cpu32, &params, model, current, MAP_N, &plan).unwrap(),
+            );
         }
     }
     eprintln!("{}", report(&[], None, &maps));

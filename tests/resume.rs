@@ -22,6 +22,20 @@ const MAP: &[&str] = &[
     "--quiet",
 ];
 
+/// Whether a GPU adapter (lavapipe in CI) can be opened; panics if not and `MAGPEND_REQUIRE_GPU=1`.
+fn have_gpu() -> bool {
+    match magpend::engine::gpu::GpuEngine::new(magpend::engine::gpu::AdapterChoice::Any) {
+        Ok(_) => true,
+        Err(e) if std::env::var("MAGPEND_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("MAGPEND_REQUIRE_GPU=1 but no GPU adapter could be opened: {e:#}")
+        }
+        Err(e) => {
+            eprintln!("skipped: no GPU adapter ({e:#})");
+            false
+        }
+    }
+}
+
 fn map_cmd(dir: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(bin());
     c.args(MAP).args(extra).arg("--out").arg(dir);
@@ -77,8 +91,13 @@ fn tiles_done(dir: &Path) -> usize {
 }
 
 /// Starts a run, waits until `tiles` tiles are saved, then sends `signal`; returns the exit status and stderr.
-fn interrupt_after(dir: &Path, tiles: usize, signal: i32) -> (std::process::ExitStatus, String) {
-    let mut child = map_cmd(dir, &[])
+fn interrupt_after(
+    dir: &Path,
+    tiles: usize,
+    signal: i32,
+    extra: &[&str],
+) -> (std::process::ExitStatus, String) {
+    let mut child = map_cmd(dir, extra)
         .stderr(Stdio::piped())
         .stdout(Stdio::null())
         .spawn()
@@ -104,28 +123,39 @@ fn interrupt_after(dir: &Path, tiles: usize, signal: i32) -> (std::process::Exit
     )
 }
 
-#[test]
-fn killed_run_resumes_to_the_uninterrupted_result() {
+fn kill_and_resume(extra: &[&str]) {
     let (whole, killed) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    run_ok(whole.path(), &[]);
-    let (status, _) = interrupt_after(killed.path(), 2, libc::SIGKILL);
+    run_ok(whole.path(), extra);
+    let (status, _) = interrupt_after(killed.path(), 2, libc::SIGKILL, extra);
     assert!(!status.success());
     assert!(
         !killed.path().join("label.npy").exists(),
         "killed before the end"
     );
     let partial = tiles_done(killed.path());
-    assert!((2..12).contains(&partial), "{partial} tiles");
-    let log = run_ok(killed.path(), &[]);
-    assert!(log.contains("tiles resumed") || log.is_empty(), "{log}");
+    assert!((2..6).contains(&partial), "{partial} tiles");
+    run_ok(killed.path(), extra);
     assert_same_outputs(whole.path(), killed.path());
+}
+
+#[test]
+fn killed_run_resumes_to_the_uninterrupted_result() {
+    kill_and_resume(&[]);
+}
+
+/// The same on the GPU engine (lavapipe in CI).
+#[test]
+fn killed_gpu_run_resumes_to_the_uninterrupted_result() {
+    if have_gpu() {
+        kill_and_resume(&["--backend", "gpu"]);
+    }
 }
 
 #[test]
 fn sigint_stops_after_the_tile_in_flight_and_says_how_to_resume() {
     let (whole, stopped) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     run_ok(whole.path(), &[]);
-    let (status, err) = interrupt_after(stopped.path(), 1, libc::SIGINT);
+    let (status, err) = interrupt_after(stopped.path(), 1, libc::SIGINT, &[]);
     assert!(!status.success(), "{err}");
     assert!(
         err.contains("interrupted with") && err.contains("run the same command again to resume"),

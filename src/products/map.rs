@@ -201,7 +201,11 @@ pub fn write_outputs(
     run: RunInfo<'_>,
     settings: Value,
 ) -> Result<MapSummary> {
-    let RunInfo { wall_s, engine, computed_steps } = run;
+    let RunInfo {
+        wall_s,
+        engine,
+        computed_steps,
+    } = run;
     let shape = [spec.im.n, spec.f.n];
     let (rows, cols) = (shape[0], shape[1]);
     let mut arrays = Arrays {
