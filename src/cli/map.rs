@@ -134,15 +134,14 @@ impl MapCmd {
         let started = Instant::now();
         let run = TiledRun {
             engine: engine.as_ref(),
-            fallback: None,
             tiling,
             tiles,
-            store: Some(&store),
+            store: &store,
             stop: signal::stop_flag(),
         };
         let outcome = run.run(&|idx| spec.tile_job(idx), &plan, &bar);
         bar.finish();
-        let outcome = outcome?;
+        let resumed = outcome?;
         if self.tiles.shard != Shard::ALL {
             println!(
                 "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
@@ -160,7 +159,7 @@ impl MapCmd {
         settings["precision"] = json!(self.engine.precision);
         settings["threads"] = json!(self.engine.threads);
         settings["tiling"] = json!(tiling);
-        settings["resumed_tiles"] = json!(outcome.resumed);
+        settings["resumed_tiles"] = json!(resumed);
         let load = |t: usize, n: usize| {
             store
                 .load_tile(t, n)
@@ -183,7 +182,7 @@ impl MapCmd {
             settings,
         )?;
         if !self.engine.quiet {
-            report(&summary, outcome.resumed);
+            report(&summary, resumed);
         }
         println!("wrote {}", self.out.display());
         Ok(())
