@@ -93,7 +93,7 @@ impl BasinsCmd {
         let bar = Bar::new(cells + self.probe.len() as u64, "cells", self.engine.quiet);
         let res = compute(engine.as_ref(), &job, &plan, grid, tol, &bar)?;
         bar.finish();
-        let settings = json!({
+        let mut settings = json!({
             "model": job.model,
             "current": job.current,
             "duty": job.duty,
@@ -103,10 +103,8 @@ impl BasinsCmd {
             "omega0_rad_per_s": self.omega,
             "probes": self.probe,
             "engine": res.engine,
-            "backend": self.engine.backend,
-            "precision": self.engine.precision,
-            "threads": self.engine.threads,
         });
+        self.engine.record(&mut settings);
         write_outputs(&self.out, &job, &plan, &res, settings)?;
         if !self.engine.quiet {
             eprintln!(

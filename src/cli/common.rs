@@ -192,6 +192,14 @@ impl EngineArgs {
         serde_json::json!({"backend": self.backend, "precision": self.precision})
     }
 
+    /// Adds these flags (backend, precision, threads, adapter) to a sidecar's settings object.
+    pub fn record(&self, settings: &mut serde_json::Value) {
+        settings["backend"] = serde_json::json!(self.backend);
+        settings["precision"] = serde_json::json!(self.precision);
+        settings["threads"] = serde_json::json!(self.threads);
+        settings["adapter"] = serde_json::json!(self.adapter);
+    }
+
     /// The choice these flags make.
     pub fn choice(&self) -> EngineChoice {
         EngineChoice {

@@ -155,9 +155,7 @@ impl MapCmd {
         let wall_s = started.elapsed().as_secs_f64();
         let mut settings = spec.settings();
         settings["engine"] = json!(engine.describe());
-        settings["backend"] = json!(self.engine.backend);
-        settings["precision"] = json!(self.engine.precision);
-        settings["threads"] = json!(self.engine.threads);
+        self.engine.record(&mut settings);
         settings["tiling"] = json!(tiling);
         settings["resumed_tiles"] = json!(resumed);
         let load = |t: usize, n: usize| {
@@ -213,9 +211,7 @@ impl MapCmd {
         let res = res?;
         let mut settings = spec.settings();
         settings["engine"] = json!(res.engine);
-        settings["backend"] = json!(self.engine.backend);
-        settings["precision"] = json!(self.engine.precision);
-        settings["threads"] = json!(self.engine.threads);
+        self.engine.record(&mut settings);
         settings["ics"] = json!(ics);
         let first = res.first_records();
         let summary = write_outputs(

@@ -166,7 +166,7 @@ impl SweepCmd {
         );
         let res = compute(engine.as_ref(), &base, &plan, &spec, &bar)?;
         bar.finish();
-        let settings = json!({
+        let mut settings = json!({
             "model": base.model,
             "current": base.current,
             "duty": base.duty,
@@ -175,10 +175,8 @@ impl SweepCmd {
             "direction": self.direction,
             "ic": {"theta0_rad": self.ic[0], "omega0_rad_per_s": self.ic[1]},
             "engine": res.engine,
-            "backend": self.engine.backend,
-            "precision": self.engine.precision,
-            "threads": self.engine.threads,
         });
+        self.engine.record(&mut settings);
         write_outputs(&self.out, &base, &plan, &res, settings)?;
         if !self.engine.quiet {
             eprintln!(
