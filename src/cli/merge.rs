@@ -65,11 +65,7 @@ impl MergeCmd {
             serde_json::from_value(first.identity["plan"].clone()).context("manifest plan")?;
         let tiling = first.tiling;
         let missing: Vec<usize> = (0..tiling.count())
-            .filter(|&t| {
-                !runs
-                    .iter()
-                    .any(|r| r.load_tile(t, tiling.instances(t).len()).is_some())
-            })
+            .filter(|&t| !runs.iter().any(|r| r.has_tile(t)))
             .collect();
         if !missing.is_empty() {
             let shards: BTreeSet<usize> = missing.iter().map(|t| t % first.shard.count).collect();
@@ -86,9 +82,11 @@ impl MergeCmd {
         }
         crate::io::atomic::prepare_dir(&self.out)?;
         let load = |t: usize, n: usize| {
-            runs.iter()
-                .find_map(|r| r.load_tile(t, n))
-                .ok_or_else(|| anyhow::anyhow!("tile {t} vanished during the merge"))
+            runs.iter().find_map(|r| r.load_tile(t, n)).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "tile {t} is damaged in every shard directory holding it: re-run its shard"
+                )
+            })
         };
         let engine = first.identity["engine"].to_string();
         let mut settings = spec.settings();

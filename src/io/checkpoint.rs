@@ -232,6 +232,11 @@ impl RunDir {
         self.dir.join("tiles").join(format!("tile-{tile:06}.rec"))
     }
 
+    /// Whether a file for tile `tile` is there (its checksum is checked when it is read).
+    pub fn has_tile(&self, tile: usize) -> bool {
+        self.tile_path(tile).is_file()
+    }
+
     /// The records of finished tile `tile` (of `count` instances), or `None` when it is not there or
     /// is damaged (reported on stderr; it is then recomputed).
     pub fn load_tile(&self, tile: usize, count: usize) -> Option<Vec<Record>> {
