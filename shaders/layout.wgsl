@@ -28,7 +28,8 @@ struct GpuJob {
     n_instances: u32,
     samples: u32,
     step_budget: u32,
-    _pad0: u32,
+    // 1.0 that the shader compiler cannot fold (integrate.wgsl, compensated_add).
+    one: f32,
 }
 
 // Rust twin: layout::GpuInstance (one instance and its frequency's clock and schedule).
@@ -53,6 +54,8 @@ struct GpuState {
     omega: f32,
     dtheta: f32,
     domega: f32,
+    comp_theta: f32,
+    comp_omega: f32,
     lo: f32,
     hi: f32,
     sum: f32,

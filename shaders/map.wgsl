@@ -42,6 +42,7 @@ fn map_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let capacity = job.samples;
     let base = idx * capacity;
     var x = vec4<f32>(st.theta, st.omega, st.dtheta, st.domega);
+    var comp = vec2<f32>(st.comp_theta, st.comp_omega);
     var lo = st.lo;
     var hi = st.hi;
     var sum = st.sum;
@@ -55,9 +56,10 @@ fn map_main(@builtin(global_invocation_id) gid: vec3<u32>) {
         hi = select(hi, x.x, x.x > hi);
         sum += x.x;
         if (LYAPUNOV) {
-            x = rk4_step4(co, x, inst.h, cur);
+            let d = rk4_increment4(co, x, inst.h, cur);
+            x = vec4<f32>(compensated_add(x.xy, d.xy, &comp, job.one), x.zw + d.zw);
         } else {
-            x = vec4<f32>(rk4_step2(co, x.xy, inst.h, cur), x.zw);
+            x = vec4<f32>(compensated_add(x.xy, rk4_increment2(co, x.xy, inst.h, cur), &comp, job.one), x.zw);
         }
         st.k += 1u;
         if (st.k == inst.n) {
@@ -100,5 +102,5 @@ fn map_main(@builtin(global_invocation_id) gid: vec3<u32>) {
             c_start = current_stage(inst.amplitude, st.k, 0u, inst.on_steps, inst.table);
         }
     }
-    states[idx] = GpuState(x.x, x.y, x.z, x.w, lo, hi, sum, st.k, st.periods, st.head, st.len, st.flags);
+    states[idx] = GpuState(x.x, x.y, x.z, x.w, comp.x, comp.y, lo, hi, sum, st.k, st.periods, st.head, st.len, st.flags);
 }

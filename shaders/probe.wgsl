@@ -11,7 +11,7 @@
 // Workgroup size (kernels.rs, WORKGROUP_SIZE).
 override WG: u32 = 64u;
 // Values written per input (probe.rs, PROBE_OUTPUTS).
-const PROBE_OUTPUTS: u32 = 22u;
+const PROBE_OUTPUTS: u32 = 24u;
 
 @compute @workgroup_size(WG)
 fn probe_main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -28,6 +28,9 @@ fn probe_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let field = rhs_with_tangent(co, x, cur.x);
     let step2 = rk4_step2(co, x.xy, q.h, cur);
     let step4 = rk4_step4(co, x, q.h, cur);
+    // probe.rs, COMPENSATION_SCALE: an increment of the tangent's size times 1e-4, compensation 0.
+    var comp = vec2<f32>(0.0f, 0.0f);
+    _ = compensated_add(x.xy, 1e-4f * x.zw, &comp, job.one);
     let o = idx * PROBE_OUTPUTS;
     probe_out[o + 0u] = sc.x;
     probe_out[o + 1u] = sc.y;
@@ -51,4 +54,6 @@ fn probe_main(@builtin(global_invocation_id) gid: vec3<u32>) {
     probe_out[o + 19u] = step4.y;
     probe_out[o + 20u] = step4.z;
     probe_out[o + 21u] = step4.w;
+    probe_out[o + 22u] = comp.x;
+    probe_out[o + 23u] = comp.y;
 }

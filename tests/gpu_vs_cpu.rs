@@ -2,8 +2,9 @@
 //! software Vulkan). Without an adapter the tests print why and pass, unless
 //! `MAGPEND_REQUIRE_GPU=1`, when they fail.
 //!
-//! - per function (torques, friction, currents, vector field, one RK4 step; both models, all
-//!   currents) on random inputs: GPU vs CPU f32, relative error < 1e-5;
+//! - per function (torques, friction, currents, vector field, one RK4 step, the compensated sum;
+//!   both models, all currents) on random inputs: GPU vs CPU f32, relative error < 1e-5 (the
+//!   compensated sum also shows that the shader compiler kept its compensation);
 //! - three periods (at 5–10 Hz) of 256 random trajectories: GPU vs the CPU f32 engine within
 //!   1e-4 rad (the CPU f32-vs-f64 difference is printed beside it);
 //! - boundary structs: Rust `repr(C)` sizes and offsets equal naga's WGSL layout;
@@ -11,9 +12,11 @@
 //!   11 minutes on the 2-core machine; `magpend verify` runs them at 48×48), both models × sine
 //!   and square: labels vs CPU f64 on the robust cells
 //!   (f64 label unchanged when θ0 moves by 1e-9 rad) and overall, printed with the f64 noise floor
-//!   and the confusion matrix. Required: the GPU agrees with f64 as well as the CPU f32 engine
-//!   does, within 2 points, on both. The targets (≥ 98% on robust cells, overall ≥ floor −
-//!   3 points) are printed as met / not met: no f32 engine meets them here (see
+//!   and the confusion matrix. Required (`MapCheck::meets_reachable_targets`): on the robust cells
+//!   at least min(98%, the f64 ceiling) − 3 points, where the ceiling is the agreement of f64
+//!   started from θ0 − 1e-9 rad on the same cells; overall at least the floor − 3 points; and within
+//!   2 points of the CPU f32 engine on both. The literal targets (≥ 98% on robust cells)
+//!   are printed as met / not met: the f64 reference itself does not reach 98% (see
 //!   `engine::gpu::verify`). To keep CI time reasonable the maps use a shortened but honest
 //!   plan (`verify::check_plan`: the default adaptive transient capped at 120 s and 600 periods
 //!   instead of 300 s and 3000); `magpend verify --max-time 300 --max-periods 3000` runs the
@@ -62,7 +65,7 @@ fn functions_and_trajectories_match_cpu_f32() {
         magpend::engine::Engine::describe(&gpu),
         report(&functions, Some(&trajectories), &[])
     );
-    assert_eq!(functions.len(), 6, "every function group is compared");
+    assert_eq!(functions.len(), 7, "every function group is compared");
     for f in &functions {
         assert!(
             f.max_rel_err < verify::FUNCTION_TOLERANCE,
@@ -99,12 +102,13 @@ fn paper_plane_labels_match_cpu_f64() {
     eprintln!("{}", report(&[], None, &maps));
     for m in &maps {
         assert!(
-            m.matches_f32(),
-            "{} {}: GPU robust {:.2}% (CPU f32 {:.2}%), overall {:.2}% (CPU f32 {:.2}%), floor {:.2}%",
+            m.meets_reachable_targets(),
+            "{} {}: GPU robust {:.2}% (CPU f32 {:.2}%, f64 ceiling {:.2}%), overall {:.2}% (CPU f32 {:.2}%), floor {:.2}%",
             m.model.name(),
             m.current.name(),
             100.0 * m.robust_agreement,
             100.0 * m.f32_robust_agreement,
+            100.0 * m.ceiling,
             100.0 * m.overall,
             100.0 * m.f32_overall,
             100.0 * m.noise_floor

@@ -280,3 +280,43 @@ fn resume_with_a_changed_setting_is_refused_naming_it() {
         "{err}"
     );
 }
+
+/// The manifest records the engine that computes, not the flag: `--backend auto` that opens the
+/// GPU resumes a `--backend gpu` run, and a run resumed on another engine is refused.
+#[test]
+fn resume_checks_the_engine_that_computes() {
+    let dir = tempfile::tempdir().unwrap();
+    run_ok(dir.path(), &["--shard", "0/6", "--precision", "f32"]);
+    let out = map_cmd(dir.path(), &["--shard", "0/6"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("engine.precision"),
+        "{err}"
+    );
+    if !have_gpu() {
+        return;
+    }
+    let gpu_dir = tempfile::tempdir().unwrap();
+    run_ok(gpu_dir.path(), &["--shard", "0/6", "--backend", "gpu"]);
+    let done = tiles_done(gpu_dir.path());
+    let err = run_ok(
+        gpu_dir.path(),
+        &[
+            "--shard",
+            "0/6",
+            "--backend",
+            "auto",
+            "--adapter",
+            "llvmpipe",
+        ],
+    );
+    assert_eq!(tiles_done(gpu_dir.path()), done, "{err}");
+    let out = map_cmd(gpu_dir.path(), &["--shard", "0/6", "--backend", "cpu"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("engine.backend: \"gpu\" vs \"cpu\""),
+        "{err}"
+    );
+}

@@ -187,11 +187,6 @@ impl EngineArgs {
         select::build(&self.choice())
     }
 
-    /// What of the engine choice decides the records (resumed runs and shards must agree on it).
-    pub fn identity(&self) -> serde_json::Value {
-        serde_json::json!({"backend": self.backend, "precision": self.precision})
-    }
-
     /// Adds these flags (backend, precision, threads, adapter) to a sidecar's settings object.
     pub fn record(&self, settings: &mut serde_json::Value) {
         settings["backend"] = serde_json::json!(self.backend);

@@ -120,7 +120,7 @@ impl MapCmd {
             "map",
             json!(spec),
             json!(plan),
-            self.engine.identity(),
+            engine.identity(),
             tiling,
             self.tiles.shard,
         );

@@ -98,7 +98,7 @@ impl VerifyCmd {
             .iter()
             .filter(|f| f.max_rel_err >= verify::FUNCTION_TOLERANCE)
             .count();
-        let bad_maps = maps.iter().filter(|m| !m.matches_f32()).count();
+        let bad_maps = maps.iter().filter(|m| !m.meets_reachable_targets()).count();
         if bad_functions > 0
             || trajectories.max_theta_err >= verify::TRAJECTORY_TOLERANCE
             || bad_maps > 0

@@ -6,7 +6,7 @@
 use super::{Engine, Progress};
 use crate::classify::lyapunov::{renormalise, INITIAL_TANGENT};
 use crate::classify::{PeriodStats, Window};
-use crate::integrate::{rk4_step, Lanes, Real};
+use crate::integrate::{compensated_add, rk4_increment, Lanes, Real};
 use crate::job::plan::{OMEGA_BOUND, THETA_BOUND};
 use crate::job::{Job, Plan, Record};
 use crate::model::field::Forced;
@@ -61,6 +61,10 @@ impl Engine for CpuEngine {
             simd_level()
         )
         .to_lowercase()
+    }
+
+    fn identity(&self) -> serde_json::Value {
+        serde_json::json!({"backend": "cpu", "precision": self.precision})
     }
 
     fn tile_size(&self) -> usize {
@@ -131,6 +135,9 @@ fn simd_level() -> &'static str {
 pub trait LaneVec: Real {
     /// Number of lanes.
     const WIDTH: usize;
+    /// Whether (θ, ω) are summed with compensation (f32, like the shaders; the f64 reference adds
+    /// plainly).
+    const COMPENSATED: bool;
     /// Lane `i` as f64.
     fn get(&self, i: usize) -> f64;
     /// Sets lane `i`.
@@ -142,9 +149,10 @@ pub trait LaneVec: Real {
 }
 
 macro_rules! lane_vec {
-    ($t:ty) => {
+    ($t:ty, $comp:expr) => {
         impl<const W: usize> LaneVec for Lanes<$t, W> {
             const WIDTH: usize = W;
+            const COMPENSATED: bool = $comp;
             #[inline(always)]
             fn get(&self, i: usize) -> f64 {
                 self.0[i] as f64
@@ -172,8 +180,8 @@ macro_rules! lane_vec {
         }
     };
 }
-lane_vec!(f64);
-lane_vec!(f32);
+lane_vec!(f64, false);
+lane_vec!(f32, true);
 
 fn run_group(
     precision: Precision,
@@ -265,12 +273,14 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
 
     let w = V::WIDTH;
     let mut x = [V::from_f64(0.0); 4];
+    let mut comp = [V::from_f64(0.0); 2];
     let mut amp = V::from_f64(0.0);
     let mut slots: Vec<Option<Slot>> = (0..w).map(|_| None).collect();
     let mut next = 0;
     let mut out = Vec::with_capacity(a.idx.len());
     let load = |lane: usize,
                 x: &mut [V; 4],
+                comp: &mut [V; 2],
                 amp: &mut V,
                 slots: &mut Vec<Option<Slot>>,
                 next: &mut usize| {
@@ -282,6 +292,8 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
             x[1].set(lane, inst.ic[1]);
             x[2].set(lane, INITIAL_TANGENT[0]);
             x[3].set(lane, INITIAL_TANGENT[1]);
+            comp[0].set(lane, 0.0);
+            comp[1].set(lane, 0.0);
             amp.set(lane, inst.amplitude);
             let window = match slots[lane].take() {
                 Some(mut s) => {
@@ -298,14 +310,14 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
             });
         } else {
             slots[lane] = None;
-            for v in x.iter_mut() {
+            for v in x.iter_mut().chain(comp.iter_mut()) {
                 v.set(lane, 0.0);
             }
             amp.set(lane, 0.0);
         }
     };
     for lane in 0..w {
-        load(lane, &mut x, &mut amp, &mut slots, &mut next);
+        load(lane, &mut x, &mut comp, &mut amp, &mut slots, &mut next);
     }
     let inv_n = V::from_f64(1.0 / n as f64);
     while slots.iter().any(Option::is_some) {
@@ -320,12 +332,22 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
             hi = hi.max(x[0]);
             sum += x[0];
             let field = Forced::<V, L>::new(&co, [i0, i1, i2]);
-            if LYAP {
-                x = rk4_step(&x, h, &field);
+            let d = if LYAP {
+                rk4_increment(&x, h, &field)
             } else {
-                let y = rk4_step(&[x[0], x[1]], h, &field);
-                x[0] = y[0];
-                x[1] = y[1];
+                let d = rk4_increment(&[x[0], x[1]], h, &field);
+                [d[0], d[1], V::from_f64(0.0), V::from_f64(0.0)]
+            };
+            if V::COMPENSATED {
+                x[0] = compensated_add(x[0], d[0], &mut comp[0]);
+                x[1] = compensated_add(x[1], d[1], &mut comp[1]);
+            } else {
+                x[0] += d[0];
+                x[1] += d[1];
+            }
+            if LYAP {
+                x[2] += d[2];
+                x[3] += d[3];
             }
         }
         let mean = sum * inv_n;
@@ -366,7 +388,7 @@ fn group<V: LaneVec, L: TorqueLaw, const LYAP: bool>(a: &GroupArgs) -> Vec<(usiz
                     .record(plan.tol, p, period_s, state, diverged, LYAP);
                 out.push((slot.instance, record));
                 a.progress.done(1, p as u64 * n as u64);
-                load(lane, &mut x, &mut amp, &mut slots, &mut next);
+                load(lane, &mut x, &mut comp, &mut amp, &mut slots, &mut next);
             }
         }
     }

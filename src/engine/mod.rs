@@ -37,6 +37,9 @@ impl Progress for Counter {
 pub trait Engine: Sync {
     /// A one-line description (engine, precision, device), recorded in sidecars.
     fn describe(&self) -> String;
+    /// What of this engine decides the records, e.g. `{"backend": "cpu", "precision": "f64"}`:
+    /// a resumed run or a shard must compute with the same (recorded in run manifests).
+    fn identity(&self) -> serde_json::Value;
     /// Instances per tile this engine prefers.
     fn tile_size(&self) -> usize;
     /// Records of `job.instances[range]`, in order.

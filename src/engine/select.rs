@@ -92,6 +92,10 @@ impl Engine for Fallback {
         }
     }
 
+    fn identity(&self) -> serde_json::Value {
+        self.gpu.identity()
+    }
+
     fn tile_size(&self) -> usize {
         self.gpu.tile_size()
     }

@@ -2,12 +2,14 @@
 //! the step/period clock.
 
 pub mod clock;
+pub mod compensated;
 pub mod lanes;
 pub mod real;
 pub mod rk4;
 pub mod vmath;
 
 pub use clock::StepsPerPeriod;
+pub use compensated::compensated_add;
 pub use lanes::Lanes;
 pub use real::Real;
-pub use rk4::{rk4_step, Field, Stage};
+pub use rk4::{rk4_increment, rk4_step, Field, Stage};

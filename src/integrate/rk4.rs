@@ -35,6 +35,22 @@ impl<R, const D: usize, F: Fn(Stage, &[R; D]) -> [R; D]> Field<R, D> for F {
 /// One RK4 step of size `h` for a `D`-dimensional state.
 #[inline(always)]
 pub fn rk4_step<R: Real, const D: usize, F: Field<R, D>>(x: &[R; D], h: R, field: &F) -> [R; D] {
+    let d = rk4_increment(x, h, field);
+    let mut out = *x;
+    for i in 0..D {
+        out[i] += d[i];
+    }
+    out
+}
+
+/// The increment `h/6 (k1 + 2 (k2 + k3) + k4)` of one RK4 step from `x` (the step is `x` plus it;
+/// a caller may add it with compensated summation instead).
+#[inline(always)]
+pub fn rk4_increment<R: Real, const D: usize, F: Field<R, D>>(
+    x: &[R; D],
+    h: R,
+    field: &F,
+) -> [R; D] {
     let half = R::from_f64(0.5) * h;
     let sixth = h / R::from_f64(6.0);
     let two = R::from_f64(2.0);
@@ -45,11 +61,11 @@ pub fn rk4_step<R: Real, const D: usize, F: Field<R, D>>(x: &[R; D], h: R, field
     let k3 = field.eval(Stage::Mid, &x3);
     let x4 = axpy(x, h, &k3);
     let k4 = field.eval(Stage::End, &x4);
-    let mut out = *x;
+    let mut d = [R::from_f64(0.0); D];
     for i in 0..D {
-        out[i] += sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
+        d[i] = sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]);
     }
-    out
+    d
 }
 
 #[inline(always)]

@@ -82,8 +82,10 @@ pub struct GpuJob {
     pub samples: u32,
     /// Most RK4 steps one invocation takes per dispatch.
     pub step_budget: u32,
-    /// Padding.
-    pub _pad0: u32,
+    /// 1.0, read from the uniform so that the shader compiler cannot see it: the compensated sum
+    /// (integrate.wgsl) multiplies by it to keep a compiler that reassociates from cancelling the
+    /// compensation away.
+    pub one: f32,
 }
 
 /// One instance with its frequency's clock and stopping rule.
@@ -128,6 +130,10 @@ pub struct GpuState {
     pub dtheta: f32,
     /// Tangent δω.
     pub domega: f32,
+    /// Compensation of θ (the rounding error of its compensated sum, integrate::compensated_add).
+    pub comp_theta: f32,
+    /// Compensation of ω.
+    pub comp_omega: f32,
     /// Smallest θ so far in the current period.
     pub lo: f32,
     /// Largest θ so far in the current period.
@@ -267,7 +273,7 @@ pub fn rust_layouts() -> Vec<StructLayout> {
             n_instances,
             samples,
             step_budget,
-            _pad0
+            one
         }),
         layout_of!(GpuInstance {
             theta0,
@@ -288,6 +294,8 @@ pub fn rust_layouts() -> Vec<StructLayout> {
             omega,
             dtheta,
             domega,
+            comp_theta,
+            comp_omega,
             lo,
             hi,
             sum,

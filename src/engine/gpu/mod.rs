@@ -87,7 +87,7 @@ pub fn gpu_job(job: &Job, plan: &Plan) -> GpuJob {
         n_instances: 0,
         samples: plan.samples.max(1),
         step_budget: 0,
-        _pad0: 0,
+        one: 1.0,
     }
 }
 
@@ -494,6 +494,10 @@ fn record(r: &GpuRecord, lyapunov: bool) -> Record {
 impl Engine for GpuEngine {
     fn describe(&self) -> String {
         format!("gpu f32 ({})", self.ctx.describe())
+    }
+
+    fn identity(&self) -> serde_json::Value {
+        serde_json::json!({"backend": "gpu", "precision": "f32"})
     }
 
     fn tile_size(&self) -> usize {

@@ -8,7 +8,7 @@ use super::context::GpuContext;
 use super::kernels::{Compiled, PROBE, WORKGROUP_SIZE};
 use super::layout::ProbeIn;
 use super::{gpu_job, variant};
-use crate::integrate::{rk4_step, vmath, Lanes};
+use crate::integrate::{compensated_add, rk4_step, vmath, Lanes};
 use crate::job::{Job, Plan};
 use crate::model::field::{acceleration, rhs_with_tangent, Forced, TorqueLaw};
 use crate::model::friction::stribeck;
@@ -17,7 +17,10 @@ use crate::with_torque_law;
 use anyhow::Result;
 
 /// Values the probe kernel writes per input.
-pub const PROBE_OUTPUTS: usize = 22;
+pub const PROBE_OUTPUTS: usize = 24;
+
+/// The compensated-sum probe adds this times (δθ, δω) to (θ, ω), from a zero compensation.
+pub const COMPENSATION_SCALE: f32 = 1e-4;
 
 /// What each output is, and the function group it belongs to (the rows of the agreement table).
 pub const OUTPUTS: [(&str, &str); PROBE_OUTPUTS] = [
@@ -43,6 +46,8 @@ pub const OUTPUTS: [(&str, &str); PROBE_OUTPUTS] = [
     ("rk4_step(with tangent)[1]", "rk4 step"),
     ("rk4_step(with tangent)[2]", "rk4 step"),
     ("rk4_step(with tangent)[3]", "rk4 step"),
+    ("compensated_add, comp of theta", "compensated sum"),
+    ("compensated_add, comp of omega", "compensated sum"),
 ];
 
 /// |the state component| that step output `o` updates (θ, ω, δθ or δω of `q`), 0 for the outputs
@@ -244,6 +249,9 @@ fn cpu_probe_one<L: TorqueLaw>(
     let friction = stribeck(co.mc, co.ms_minus_mc, co.inv_vs, co.chi, omega);
     let acc = acceleration::<F, L>(&co, theta, omega, cur[0]);
     let s = |x: F| x.0[0];
+    let mut comp = [0.0f32; 2];
+    compensated_add(q.theta, COMPENSATION_SCALE * q.dtheta, &mut comp[0]);
+    compensated_add(q.omega, COMPENSATION_SCALE * q.domega, &mut comp[1]);
     [
         sin,
         cos,
@@ -267,5 +275,7 @@ fn cpu_probe_one<L: TorqueLaw>(
         s(step4[1]),
         s(step4[2]),
         s(step4[3]),
+        comp[0],
+        comp[1],
     ]
 }

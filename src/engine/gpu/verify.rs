@@ -5,16 +5,19 @@
 //! Long chaotic transients make many cells' labels hinge on round-off, so the map check first
 //! finds the robust cells: those whose CPU f64 label does not change when the initial condition
 //! moves by [`PERTURBATION`] rad. The agreement on those and overall is shown next to the
-//! f64-vs-perturbed-f64 agreement (the noise floor) and next to the agreement the CPU f32 engine
-//! reaches on the same cells.
+//! f64-vs-perturbed-f64 agreement (the noise floor), next to the agreement the CPU f32 engine
+//! reaches, and next to the **f64 ceiling**: the agreement, on the same robust cells, of the f64
+//! reference started with θ0 moved the other way ([`PERTURBATION`] rad down).
 //!
-//! Measured on lavapipe with [`check_plan`]: the GPU agrees with f64 on 85–94% of the robust
-//! cells, and so does the CPU f32 engine (within half a point of the GPU): f32 round-off
-//! (~1e-7 per step) perturbs far more than 1e-9 rad, so cells whose transient outlasts the growth
-//! of a 1e-7 but not of a 1e-9 perturbation are "robust" yet change label in any f32 engine. The
-//! issue's targets (≥ 98% on robust cells, overall ≥ floor − 3 points) are therefore reported
-//! ([`MapCheck::meets_targets`]) but what is required ([`MapCheck::matches_f32`]) is that the GPU
-//! classifies as well as the CPU f32 engine, within [`F32_MARGIN`].
+//! The ceiling shows what the robust-cell test can ask of any engine that is not bit-identical to
+//! the reference: a cell whose chaotic transient may or may not end before the plan's cap has a
+//! random label, and one perturbation that happens to give the same label does not make it
+//! reproducible. Measured with [`check_plan`] on 24×24 maps, the ceiling is 88–97%, so the issue's
+//! ≥ 98% target is out of reach of the f64 reference itself. What is required
+//! ([`MapCheck::meets_reachable_targets`]) is the same test with the reachable bar: on the robust
+//! cells, at least min(98%, ceiling) − [`FLOOR_MARGIN`]; overall, at least the noise floor −
+//! [`FLOOR_MARGIN`]; and on both, within [`F32_MARGIN`] of the CPU f32 engine. The issue's literal
+//! targets are reported beside it ([`MapCheck::meets_targets`]).
 
 use super::probe::{
     cpu_probe, gpu_probe, random_inputs, updated, SplitMix, OUTPUTS, PROBE_OUTPUTS,
@@ -263,6 +266,9 @@ pub struct MapCheck {
     pub overall: f64,
     /// f64 = perturbed f64 on all cells, fraction (the noise floor).
     pub noise_floor: f64,
+    /// f64 = f64 with θ0 moved by −[`PERTURBATION`], on the robust cells, fraction of `robust`
+    /// (the f64 ceiling).
+    pub ceiling: f64,
     /// `confusion[f64 label][gpu label]` over all cells (indices: −1, 0, 1..=10 shifted by one).
     pub confusion: [[usize; LABELS]; LABELS],
     /// CPU f32 = f64 on the robust cells, fraction of `robust`.
@@ -288,6 +294,15 @@ impl MapCheck {
             && self.overall >= self.f32_overall - F32_MARGIN
     }
 
+    /// The targets with the reachable bar on the robust cells: at least min(98%, the f64
+    /// ceiling) − [`FLOOR_MARGIN`] there, at least the noise floor − [`FLOOR_MARGIN`] overall, and
+    /// [`MapCheck::matches_f32`].
+    pub fn meets_reachable_targets(&self) -> bool {
+        self.robust_agreement >= ROBUST_AGREEMENT.min(self.ceiling) - FLOOR_MARGIN
+            && self.overall >= self.noise_floor - FLOOR_MARGIN
+            && self.matches_f32()
+    }
+
     /// The confusion matrix as text (rows CPU f64, columns GPU; only labels that occur).
     pub fn confusion_table(&self) -> String {
         let used: Vec<usize> = (0..LABELS)
@@ -309,8 +324,8 @@ impl MapCheck {
     }
 }
 
-/// An n × n paper-plane map of `model` and `current`, on `gpu`, twice on `cpu` (f64: at the
-/// paper's initial condition and with θ0 moved by [`PERTURBATION`]) and once on `cpu32` (f32).
+/// An n × n paper-plane map of `model` and `current`, on `gpu`, three times on `cpu` (f64: at
+/// the paper's initial condition and with θ0 moved by ±[`PERTURBATION`]) and once on `cpu32` (f32).
 #[allow(clippy::too_many_arguments)]
 pub fn check_map(
     gpu: &dyn Engine,
@@ -333,27 +348,36 @@ pub fn check_map(
         n,
     };
     let job = Job::map(params.clone(), model, current, 0.5, f, im, PAPER_IC);
-    let moved = Job::map(
-        params.clone(),
-        model,
-        current,
-        0.5,
-        f,
-        im,
-        [PAPER_IC[0] + PERTURBATION, PAPER_IC[1]],
-    );
+    let moved = |delta: f64| {
+        Job::map(
+            params.clone(),
+            model,
+            current,
+            0.5,
+            f,
+            im,
+            [PAPER_IC[0] + delta, PAPER_IC[1]],
+        )
+    };
     let t = std::time::Instant::now();
     let reference = run_job(cpu, &job, plan, &Counter::default())?;
     let cpu_s = t.elapsed().as_secs_f64();
-    let perturbed = run_job(cpu, &moved, plan, &Counter::default())?;
+    let perturbed = run_job(cpu, &moved(PERTURBATION), plan, &Counter::default())?;
+    let other_way = run_job(cpu, &moved(-PERTURBATION), plan, &Counter::default())?;
     let t = std::time::Instant::now();
     let on_gpu = run_job(gpu, &job, plan, &Counter::default())?;
     let gpu_s = t.elapsed().as_secs_f64();
     let single = run_job(cpu32, &job, plan, &Counter::default())?;
     let mut confusion = [[0usize; LABELS]; LABELS];
     let (mut robust, mut robust_same, mut same, mut floor_same) = (0, 0, 0, 0);
-    let (mut f32_robust_same, mut f32_same) = (0, 0);
-    for (((r, p), g), s) in reference.iter().zip(&perturbed).zip(&on_gpu).zip(&single) {
+    let (mut f32_robust_same, mut f32_same, mut ceiling_same) = (0, 0, 0);
+    for ((((r, p), g), s), o) in reference
+        .iter()
+        .zip(&perturbed)
+        .zip(&on_gpu)
+        .zip(&single)
+        .zip(&other_way)
+    {
         confusion[label_index(r.label)][label_index(g.label)] += 1;
         same += usize::from(r.label == g.label);
         f32_same += usize::from(r.label == s.label);
@@ -362,6 +386,7 @@ pub fn check_map(
             robust += 1;
             robust_same += usize::from(r.label == g.label);
             f32_robust_same += usize::from(r.label == s.label);
+            ceiling_same += usize::from(r.label == o.label);
         }
     }
     let cells = reference.len();
@@ -374,6 +399,7 @@ pub fn check_map(
         robust_agreement: frac(robust_same, robust),
         overall: frac(same, cells),
         noise_floor: frac(floor_same, cells),
+        ceiling: frac(ceiling_same, robust),
         f32_robust_agreement: frac(f32_robust_same, robust),
         f32_overall: frac(f32_same, cells),
         confusion,
@@ -427,33 +453,37 @@ pub fn report(
     if !maps.is_empty() {
         let _ = writeln!(
             s,
-            "paper-plane maps, labels vs CPU f64 (robust: f64 label unchanged when theta0 moves by {PERTURBATION:.0e} rad; targets: >= {:.0}% on robust cells, overall >= noise floor - {:.0} points; required: GPU within {:.0} points of CPU f32 on both):",
+            "paper-plane maps, labels vs CPU f64 (robust: f64 label unchanged when theta0 moves by +{PERTURBATION:.0e} rad; ceiling: f64 from theta0 - {PERTURBATION:.0e} rad on the robust cells; issue targets: >= {:.0}% on robust cells, overall >= noise floor - {:.0} points; required: >= min({:.0}%, ceiling) - {:.0} points on robust cells, overall >= floor - {:.0} points, GPU within {:.0} points of CPU f32 on both):",
             100.0 * ROBUST_AGREEMENT,
+            100.0 * FLOOR_MARGIN,
+            100.0 * ROBUST_AGREEMENT,
+            100.0 * FLOOR_MARGIN,
             100.0 * FLOOR_MARGIN,
             100.0 * F32_MARGIN
         );
         let _ = writeln!(
             s,
-            "  {:<8} {:<7} {:>6} {:>7} {:>10} {:>10} {:>10} {:>10} {:>8} {:>7} {:>7}  {:<8} required",
-            "model", "current", "cells", "robust", "gpu:robust", "f32:robust", "gpu:all", "f32:all", "floor", "gpu s", "cpu s", "targets"
+            "  {:<8} {:<7} {:>6} {:>7} {:>10} {:>10} {:>8} {:>10} {:>10} {:>8} {:>7} {:>7}  {:<8} required",
+            "model", "current", "cells", "robust", "gpu:robust", "f32:robust", "ceiling", "gpu:all", "f32:all", "floor", "gpu s", "cpu s", "targets"
         );
         for m in maps {
             let _ = writeln!(
                 s,
-                "  {:<8} {:<7} {:>6} {:>7} {:>9.2}% {:>9.2}% {:>9.2}% {:>9.2}% {:>7.2}% {:>7.1} {:>7.1}  {:<8} {}",
+                "  {:<8} {:<7} {:>6} {:>7} {:>9.2}% {:>9.2}% {:>7.2}% {:>9.2}% {:>9.2}% {:>7.2}% {:>7.1} {:>7.1}  {:<8} {}",
                 m.model.name(),
                 m.current.name(),
                 m.cells,
                 m.robust,
                 100.0 * m.robust_agreement,
                 100.0 * m.f32_robust_agreement,
+                100.0 * m.ceiling,
                 100.0 * m.overall,
                 100.0 * m.f32_overall,
                 100.0 * m.noise_floor,
                 m.gpu_s,
                 m.cpu_s,
                 if m.meets_targets() { "met" } else { "not met" },
-                if m.matches_f32() { "ok" } else { "FAIL" }
+                if m.meets_reachable_targets() { "ok" } else { "FAIL" }
             );
         }
         for m in maps {
