@@ -400,7 +400,7 @@ impl GpuEngine {
                 self.capacity(plan.samples)
             );
         }
-        let idx: Vec<usize> = (0..n).collect();
+        let idx = frequency_order(job, 0..n);
         let mut guard = self.buffers(n, plan.samples)?;
         let bufs = guard.as_mut().expect("buffers just made");
         let pipeline = self
@@ -456,6 +456,20 @@ impl GpuEngine {
         }
         Ok(tiles)
     }
+}
+
+/// The instances `range` sorted by frequency (stably), the order in which tiles run them: the
+/// invocations of a workgroup then share N and reach the ends of their periods together, so the
+/// kernel's inner step loops stay in step.
+fn frequency_order(job: &Job, range: Range<usize>) -> Vec<usize> {
+    let mut order: Vec<usize> = range.collect();
+    order.sort_by(|&a, &b| {
+        job.instances[a]
+            .f
+            .total_cmp(&job.instances[b].f)
+            .then(a.cmp(&b))
+    });
+    order
 }
 
 /// Most steps per dispatch for the instances `idx`: [`MAX_DISPATCH_STEPS`], and at most four
@@ -517,15 +531,8 @@ impl Engine for GpuEngine {
         {
             bail!("the GPU engine needs forcing frequencies > 0 Hz");
         }
-        // Instances sorted by frequency, so the invocations of a workgroup share N and reach the
-        // ends of their periods together; records are put back in job order.
-        let mut order: Vec<usize> = range.clone().collect();
-        order.sort_by(|&a, &b| {
-            job.instances[a]
-                .f
-                .total_cmp(&job.instances[b].f)
-                .then(a.cmp(&b))
-        });
+        // Records are put back in job order.
+        let order = frequency_order(job, range.clone());
         let mut out = vec![None; range.len()];
         for chunk in self.tiles(job, plan, &order)? {
             let records = self.run_tile(job, plan, chunk, progress)?;
