@@ -5,9 +5,9 @@
 //
 // Two loops: the inner one runs the RK4 steps to the end of the period (or of the dispatch's
 // budget) and holds nothing else; the outer one does the end-of-period bookkeeping between them.
-// With the bookkeeping inside a flat step loop the kernel ran at 45% of this speed on lavapipe
-// (README, Throughput). A workgroup's instances share N where they share f (cells are ordered
-// I_m-fastest), so their inner loops stay in step.
+// With the bookkeeping inside a flat step loop the kernel ran at 40% of this speed on lavapipe
+// (README, Throughput). The host runs instances sorted by frequency (mod.rs, frequency_order), so
+// a workgroup's invocations share N and their inner loops stay in step.
 // Bindings and workgroup size: src/engine/gpu/kernels.rs (MAP).
 
 @group(0) @binding(0) var<uniform> job: GpuJob;
