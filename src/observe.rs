@@ -1,7 +1,7 @@
 //! What engines and drivers report while they run, through one observer: progress (instances and
 //! instance-steps finished), events (the backend `auto` chose, a fallback to the CPU engine, a
-//! damaged or retried tile, every finished tile with its records) and a stop request checked
-//! between tiles. The CLI renders progress as a bar and events as lines on stderr; a library
+//! damaged or retried tile, every finished tile with its records, the end of the tiles) and a
+//! stop request checked between tiles. The CLI renders progress as a bar and events as lines on stderr; a library
 //! caller (an interactive server, a notebook binding) captures them; tests stay quiet.
 //!
 //! Observers are shared between threads (engines report from their worker threads), so every
@@ -72,6 +72,9 @@ pub enum Event<'a> {
         /// Whether the records were read from the store rather than computed.
         resumed: bool,
     },
+    /// Every tile of the run is done (computed or found); what follows writes the outputs, and
+    /// the stop request is no longer asked.
+    TilesFinished,
 }
 
 /// An observer that counts progress and ignores events (tests, quiet library calls).

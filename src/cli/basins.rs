@@ -14,13 +14,14 @@ use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend basins`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct BasinsCmd {
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
     dynamics: DynamicsArgs,
     #[command(flatten)]
+    #[serde(skip)]
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
@@ -58,13 +59,16 @@ pub struct BasinsCmd {
     alpha_samples: Option<u32>,
     /// Compute the arrays, attractors.json and the metrics only (no images).
     #[arg(long)]
+    #[serde(skip)]
     metrics_only: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-basins")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -99,6 +103,7 @@ impl BasinsCmd {
             images: !self.metrics_only,
         };
         let plan = self.plan.plan(&self.dynamics)?;
+        self.plan.check_time(self.f)?;
         let engine = self.engine.engine()?;
         let cells = self.theta.n.saturating_mul(self.omega.n);
         let alpha_runs = spec.metrics.as_ref().map_or(0, |m| {
@@ -114,7 +119,9 @@ impl BasinsCmd {
             total,
             self.plan.max_steps,
         )?;
-        let out = crate::io::outdir::claim(&self.out, "basins", self.force)?;
+        let mut settings = super::common::run_settings(self, &spec.base.params)?;
+        settings["plan"] = serde_json::json!(plan);
+        let out = crate::io::outdir::claim_run(&self.out, "basins", &settings, self.force)?;
         let bar = Bar::new(total, "cells", self.engine.quiet);
         let res = basins::run(
             &self.out,

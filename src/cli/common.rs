@@ -11,15 +11,29 @@ use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 use crate::integrate::StepsPerPeriod;
 use crate::job::plan::{self, Plan, Transient};
 use crate::model::{Current, CurrentKind, Params, TorqueModel};
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
+use serde::Serialize;
+use serde_json::Value;
 use std::path::PathBuf;
 
+/// The settings that decide a command's product, recorded in its output folder's marker so that
+/// a re-run with other settings is refused ([`crate::io::outdir::claim_run`]): the command's
+/// arguments as JSON (those marked `serde(skip)`: the output folder, `--force`, `--quiet`,
+/// limits, are left out) with the parameter set's values in place of its file name. Commands that
+/// integrate add their `plan` and `engine` ([`EngineArgs::identity`]).
+pub fn run_settings(args: &impl Serialize, params: &Params) -> Result<Value> {
+    let mut settings = serde_json::to_value(args)?;
+    settings["params"] = serde_json::to_value(params)?;
+    Ok(settings)
+}
+
 /// The parameter set: Table 1 unless `--params` names a TOML file.
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, Serialize)]
 pub struct ParamArgs {
     /// Parameter set as TOML (see assets/params/paper.toml); default: the paper's Table 1.
     #[arg(long, value_name = "FILE")]
+    #[serde(skip)]
     pub params: Option<PathBuf>,
 }
 
@@ -34,7 +48,7 @@ impl ParamArgs {
 }
 
 /// Model, current waveform and step size.
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, Serialize)]
 pub struct DynamicsArgs {
     /// Torque model.
     #[arg(long, value_parser = parse::choice::<TorqueModel>(), default_value = "charges")]
@@ -64,9 +78,22 @@ impl DynamicsArgs {
         }
     }
 
+    /// Refuses a duty with a current that has none (`--duty` is the square current's).
+    pub fn check(&self) -> Result<()> {
+        if self.duty != 0.5 && self.current != CurrentKind::Square {
+            bail!(
+                "--duty {} applies to --current square only, not {}: expected no --duty with it",
+                crate::io::text::num(self.duty),
+                self.current.name()
+            );
+        }
+        Ok(())
+    }
+
     /// Steps per period at forcing frequency `f` (Hz), refused when the step counter cannot
-    /// hold them.
+    /// hold them (or the flags are inconsistent, see [`DynamicsArgs::check`]).
     pub fn steps(&self, f: f64) -> Result<StepsPerPeriod> {
+        self.check()?;
         Ok(crate::job::cost::steps_per_period(
             f,
             self.dt_max,
@@ -78,18 +105,19 @@ impl DynamicsArgs {
 /// How every instance is integrated and classified (the Plan).
 #[derive(Args, Debug, Clone)]
 pub struct PlanArgs {
-    /// Adaptive transient: least number of periods before the first period test.
-    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MIN_PERIODS, value_parser = parse::count, allow_negative_numbers = true)]
+    /// Adaptive transient: least number of periods before the first period test (it outlasts
+    /// --max-time below f = min-periods / max-time; giving either so is refused as impossible).
+    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MIN_PERIODS, value_parser = parse::count, allow_negative_numbers = true, conflicts_with = "transient")]
     pub min_periods: u32,
     /// Adaptive transient: most periods (also bounded by --max-time).
-    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MAX_PERIODS, value_parser = parse::count, allow_negative_numbers = true)]
+    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MAX_PERIODS, value_parser = parse::count, allow_negative_numbers = true, conflicts_with = "transient")]
     pub max_periods: u32,
     /// Adaptive transient: most simulated time per instance, seconds (periodic orbits here contract
     /// at 0.15–0.25 1/s: settling to 1e-4 rad takes some 60–100 s whatever f is).
-    #[arg(long, value_name = "SECONDS", default_value_t = plan::DEFAULT_MAX_TIME, value_parser = parse::positive, allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", default_value_t = plan::DEFAULT_MAX_TIME, value_parser = parse::positive, allow_negative_numbers = true, conflicts_with = "transient")]
     pub max_time: f64,
     /// Adaptive transient: periods between period tests.
-    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_CHECK_EVERY, value_parser = parse::count, allow_negative_numbers = true)]
+    #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_CHECK_EVERY, value_parser = parse::count, allow_negative_numbers = true, conflicts_with = "transient")]
     pub check_every: u32,
     /// Fixed transient of this many periods instead of the adaptive one (then --samples periods are sampled).
     #[arg(long, value_name = "PERIODS", value_parser = parse::periods, allow_negative_numbers = true)]
@@ -114,8 +142,28 @@ pub struct PlanArgs {
 }
 
 impl PlanArgs {
-    /// The Plan, with the step settings of `dynamics`.
+    /// Refuses an adaptive transient whose --min-periods outlast its --max-time at the lowest
+    /// forcing frequency `f_min` of the job, Hz (an impossible request; the defaults' own
+    /// overlap below 1/3 Hz follows the documented rule that --min-periods wins).
+    pub fn check_time(&self, f_min: f64) -> Result<()> {
+        let defaults =
+            self.min_periods == plan::DEFAULT_MIN_PERIODS && self.max_time == plan::DEFAULT_MAX_TIME;
+        let lasts = self.min_periods as f64 / f_min;
+        if self.transient.is_none() && !defaults && lasts > self.max_time {
+            bail!(
+                "--min-periods {} at f = {:.4} Hz last {:.0} s, above --max-time {} s: expected min-periods <= max-time x f (lower --min-periods, or raise --max-time or the lowest f)",
+                self.min_periods,
+                f_min,
+                lasts,
+                crate::io::text::num(self.max_time)
+            );
+        }
+        Ok(())
+    }
+
+    /// The Plan, with the step settings of `dynamics` (whose consistency it checks).
     pub fn plan(&self, dynamics: &DynamicsArgs) -> Result<Plan> {
+        dynamics.check()?;
         if self.samples < 2 {
             anyhow::bail!(
                 "--samples {} is too few: expected at least 2 (and 20 to test periods up to 10)",
@@ -194,7 +242,7 @@ pub fn check_cost(
 }
 
 /// Which engine computes, and how.
-#[derive(Args, Debug, Clone)]
+#[derive(Args, Debug, Clone, Serialize)]
 pub struct EngineArgs {
     /// Compute backend: `cpu`; `gpu` (f32 WGSL kernels through wgpu, any adapter, software
     /// included; errors are fatal); `auto` (a hardware GPU if there is one, else the CPU engine,
@@ -210,16 +258,40 @@ pub struct EngineArgs {
     pub precision: Precision,
     /// CPU threads (default: all cores).
     #[arg(long, value_name = "N", value_parser = parse::count)]
+    #[serde(skip)]
     pub threads: Option<u32>,
     /// Print nothing on stderr (no progress bar).
     #[arg(long)]
+    #[serde(skip)]
     pub quiet: bool,
 }
 
 impl EngineArgs {
-    /// Builds the engine (what `auto` decided is said on stderr).
+    /// Refuses flags that the backend ignores: `--adapter` with `--backend cpu`, `--threads`
+    /// with `--backend gpu`.
+    pub fn check(&self) -> Result<()> {
+        if let (Some(a), Backend::Cpu) = (&self.adapter, self.backend) {
+            bail!(
+                "--adapter '{}' names a GPU adapter, which --backend cpu does not use: expected --backend gpu or auto with it",
+                crate::io::text::truncate(a, 40)
+            );
+        }
+        if let (Some(t), Backend::Gpu) = (self.threads, self.backend) {
+            bail!("--threads {t} sets the CPU engine's threads, which --backend gpu does not use: expected --backend cpu or auto with it");
+        }
+        Ok(())
+    }
+
+    /// Builds the engine (what `auto` decided is said on stderr), after [`EngineArgs::check`].
     pub fn engine(&self) -> Result<Box<dyn Engine>> {
+        self.check()?;
         select::build(&self.choice(), &Lines)
+    }
+
+    /// These flags as part of a run's settings (those that can change its records: not the
+    /// threads).
+    pub fn identity(&self) -> Value {
+        serde_json::to_value(self).expect("engine flags serialise")
     }
 
     /// These flags (backend, precision, threads, adapter) as a sidecar's settings object.

@@ -77,6 +77,9 @@ fn out_dir_advice(e: &OutDirError) -> String {
         OutDirError::OtherProduct { .. } => {
             format!("{e}: use another --out, or --force to replace it")
         }
+        OutDirError::OtherRun { .. } => {
+            format!("{e}: use another --out, or --force to replace it")
+        }
         OutDirError::Busy(_) => format!("{e}: wait for it to finish or use another --out"),
         OutDirError::Io { .. } => e.to_string(),
     }

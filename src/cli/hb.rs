@@ -10,7 +10,7 @@ use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend hb`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct HbCmd {
     #[command(flatten)]
     params: ParamArgs,
@@ -44,13 +44,16 @@ pub struct HbCmd {
     periods: u32,
     /// With --simulate: refuse more instance-steps than this in all.
     #[arg(long, value_name = "STEPS", default_value = "1e13", value_parser = parse::big_count)]
+    #[serde(skip)]
     max_steps: u64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-hb")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -86,7 +89,8 @@ impl HbCmd {
                 .into());
             }
         }
-        let out = crate::io::outdir::claim(&self.out, "hb", self.force)?;
+        let settings = super::common::run_settings(self, &p)?;
+        let out = crate::io::outdir::claim_run(&self.out, "hb", &settings, self.force)?;
         hb::run(&self.out, &p, &spec)?;
         out.finish()?;
         println!("wrote {}", self.out.display());

@@ -5,7 +5,6 @@ use super::parse::{self, AxisSpec};
 use super::progress::Bar;
 use super::signal;
 use crate::job::tiles::Shard;
-use crate::observe::Stoppable;
 use crate::orbit::NewtonSettings;
 use crate::products::map::{self, label_name, DirOutcome, DirRun, Ensemble, MapSpec, MapSummary};
 use crate::products::multistability;
@@ -14,17 +13,19 @@ use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend map`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct MapCmd {
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
     dynamics: DynamicsArgs,
     #[command(flatten)]
+    #[serde(skip)]
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
+    #[serde(skip)]
     tiles: TileArgs,
     /// Frequency axis MIN:MAX:N in Hz (N cells, values at cell centres).
     #[arg(long = "f", value_name = "MIN:MAX:N", default_value = "0.2:10:48", value_parser = parse::axis)]
@@ -54,7 +55,7 @@ pub struct MapCmd {
     perturb: f64,
     /// Ensemble maps: cells whose confidence (share of the K runs with the most frequent label) is
     /// below C are hatched in figure.png and counted as uncertain.
-    #[arg(long, value_name = "C", default_value_t = map::DEFAULT_MIN_CONFIDENCE)]
+    #[arg(long, value_name = "C", default_value_t = map::DEFAULT_MIN_CONFIDENCE, requires = "ensemble")]
     min_confidence: f64,
     /// Also refine every periodic cell's cycle by Newton–shooting from its final state and write
     /// its Floquet multipliers: floquet_max.npy (|μ|max, NaN where not periodic or Newton failed),
@@ -64,10 +65,12 @@ pub struct MapCmd {
     floquet: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-map")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -103,9 +106,12 @@ impl MapCmd {
             bail!("--ics and --ensemble are two kinds of multi-IC map: expected one of them");
         }
         let plan = self.plan.plan(&self.dynamics)?;
-        if self.ics > 1 && (self.tiles.shard != Shard::ALL || self.tiles.resume) {
+        self.plan.check_time(spec.f.centres()[0])?;
+        if self.ics > 1
+            && (self.tiles.shard != Shard::ALL || self.tiles.resume || self.tiles.tile.is_some())
+        {
             bail!(
-                "--ics {} maps are computed in memory: expected no --shard or --resume with them",
+                "--ics {} maps are computed in memory: expected no --shard, --resume or --tile with them",
                 self.ics
             );
         }
@@ -125,7 +131,15 @@ impl MapCmd {
         super::common::check_cost(&plan, &groups, engine.as_ref(), kept, self.plan.max_steps)?;
         let quiet = self.engine.quiet;
         let product = if self.ics > 1 { "map --ics" } else { "map" };
-        let out = crate::io::outdir::claim(&self.out, product, self.force)?;
+        // A tiled map's identity is its manifest (resume compares it); an in-memory one has only this.
+        let settings = if self.ics > 1 {
+            let mut s = super::common::run_settings(self, &spec.params)?;
+            s["plan"] = serde_json::json!(plan);
+            s
+        } else {
+            serde_json::Value::Null
+        };
+        let out = crate::io::outdir::claim_run(&self.out, product, &settings, self.force)?;
         if self.ics > 1 {
             let k = self.ics as usize;
             let bar = Bar::new((spec.cells() * k) as u64, "instances", quiet);
@@ -163,10 +177,7 @@ impl MapCmd {
             if k > 1 { "instances" } else { "cells" },
             quiet,
         );
-        let observer = Stoppable {
-            inner: &bar,
-            stop: signal::stop_flag(),
-        };
+        let observer = signal::TileStops::new(&bar);
         let outcome = map::run_in_dir(&spec, &plan, engine.as_ref(), &opts, &observer);
         bar.finish();
         let outcome = outcome?;

@@ -45,7 +45,11 @@ impl Observer for Quietly {
 impl MergeCmd {
     /// Checks that the shards belong to one job and cover it, then writes the map's outputs.
     pub fn run(&self) -> Result<()> {
-        let out = crate::io::outdir::claim(&self.out, "merge", self.force)?;
+        // The run merged: the job of the shards (the first one's identity) and the threshold.
+        let job = crate::io::checkpoint::RunDir::read_manifest(&self.dirs[0])
+            .map_or(serde_json::Value::Null, |m| m.identity);
+        let settings = serde_json::json!({"job": job, "min_confidence": self.min_confidence});
+        let out = crate::io::outdir::claim_run(&self.out, "merge", &settings, self.force)?;
         let summary = map::merge(
             &self.dirs,
             &self.out,

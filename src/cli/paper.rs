@@ -8,7 +8,7 @@ use clap::{Args, Parser};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `magpend paper`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct PaperCmd {
     /// Reduced resolutions that finish in a few minutes on 2 cores (the default).
     #[arg(long, conflicts_with = "full")]
@@ -21,10 +21,12 @@ pub struct PaperCmd {
     backend: String,
     /// Output directory: figNN.png, figNN.txt (caption and command) and index.html.
     #[arg(long, value_name = "DIR", default_value = "paper")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -58,7 +60,8 @@ impl PaperCmd {
                 names.join(", ")
             );
         }
-        let out = crate::io::outdir::claim(&self.out, "paper", self.force)?;
+        let settings = serde_json::to_value(self)?;
+        let out = crate::io::outdir::claim_run(&self.out, "paper", &settings, self.force)?;
         paper::run(
             &self.out,
             self.full,

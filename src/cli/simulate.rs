@@ -9,7 +9,7 @@ use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend simulate`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct SimulateCmd {
     #[command(flatten)]
     params: ParamArgs,
@@ -35,10 +35,12 @@ pub struct SimulateCmd {
     csv_rows_per_period: u32,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-simulate")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -60,7 +62,8 @@ impl SimulateCmd {
             min_steps: self.dynamics.min_steps,
             csv_rows_per_period: self.csv_rows_per_period,
         };
-        let out = crate::io::outdir::claim(&self.out, "simulate", self.force)?;
+        let settings = super::common::run_settings(self, &params)?;
+        let out = crate::io::outdir::claim_run(&self.out, "simulate", &settings, self.force)?;
         let res = trajectory::run(&self.out, &params, &sim)?;
         out.finish()?;
         let list: Vec<String> = res

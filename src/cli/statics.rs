@@ -9,7 +9,7 @@ use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend statics`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct StaticsCmd {
     #[command(flatten)]
     params: ParamArgs,
@@ -31,10 +31,12 @@ pub struct StaticsCmd {
     search_max: f64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-statics")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -60,7 +62,8 @@ impl StaticsCmd {
             theta_max: self.theta_max,
             search_max: self.search_max,
         };
-        let out = crate::io::outdir::claim(&self.out, "statics", self.force)?;
+        let settings = super::common::run_settings(self, &p)?;
+        let out = crate::io::outdir::claim_run(&self.out, "statics", &settings, self.force)?;
         let found = statics::run(&self.out, &p, &spec)?;
         out.finish()?;
         for s in &found {

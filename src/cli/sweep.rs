@@ -17,7 +17,7 @@ const DEFAULT_F: f64 = 3.2;
 const DEFAULT_IM: f64 = 0.2;
 
 /// A swept axis `im:MIN:MAX:N` or `f:MIN:MAX:N`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct AxisArg {
     /// The parameter.
     pub axis: SweepAxis,
@@ -50,7 +50,7 @@ pub fn sweep_axis(s: &str) -> Result<AxisArg, String> {
 }
 
 /// A comma-separated list of finite numbers, each > 0 when `positive`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Values(pub Vec<f64>);
 
 fn values(s: &str, positive: bool) -> Result<Values, String> {
@@ -80,13 +80,14 @@ fn join(v: &[f64]) -> String {
 }
 
 /// Arguments of `magpend sweep`.
-#[derive(Args, Debug)]
+#[derive(Args, Debug, serde::Serialize)]
 pub struct SweepCmd {
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
     dynamics: DynamicsArgs,
     #[command(flatten)]
+    #[serde(skip)]
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
@@ -111,10 +112,12 @@ pub struct SweepCmd {
     ic: [f64; 2],
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-sweep")]
+    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
+    #[serde(skip)]
     force: bool,
 }
 
@@ -165,9 +168,18 @@ impl SweepCmd {
                 })
                 .collect(),
         };
+        let f_min = match spec.axis {
+            SweepAxis::F => &spec.values,
+            SweepAxis::Im => &spec.fixed,
+        }
+        .iter()
+        .fold(f64::INFINITY, |a, &b| a.min(b));
+        self.plan.check_time(f_min)?;
         let kept = (branches * spec.values.len()) as u64;
         super::common::check_cost(&plan, &groups, engine.as_ref(), kept, self.plan.max_steps)?;
-        let out = crate::io::outdir::claim(&self.out, "sweep", self.force)?;
+        let mut run = super::common::run_settings(self, &base.params)?;
+        run["plan"] = json!(plan);
+        let out = crate::io::outdir::claim_run(&self.out, "sweep", &run, self.force)?;
         let bar = Bar::new(
             (branches * spec.values.len()) as u64,
             "steps",

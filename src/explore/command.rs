@@ -36,7 +36,7 @@ impl EngineFlags {
         if self.backend == "cpu" {
             c.flag("--precision", &self.precision);
         }
-        if let Some(a) = &self.adapter {
+        if let (Some(a), false) = (&self.adapter, self.backend == "cpu") {
             c.flag("--adapter", a);
         }
     }
@@ -91,7 +91,7 @@ fn dynamics(c: &mut Command, spec: &MapSpec, plan: &Plan, params: Option<&Path>)
     }
     c.flag("--model", spec.model.name());
     c.flag("--current", spec.current.name());
-    if spec.current == CurrentKind::Square || spec.duty != 0.5 {
+    if spec.current == CurrentKind::Square {
         c.flag("--duty", spec.duty);
     }
     c.flag("--dt-max", plan.dt_max);

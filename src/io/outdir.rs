@@ -1,14 +1,20 @@
 //! One product per output directory. A directory that a command writes into is *claimed*: it must be
-//! new, empty, or already hold the same product (its marker `.magpend-dir.json` says which product
-//! and command wrote it, and which files); it is locked for the command's lifetime
-//! ([`super::lock`]). Another product's directory is refused unless `force`, which first removes the
-//! old product's files (those its marker lists, its run state `manifest.json` and `tiles/`, stray
+//! new, empty, or already hold the same product and run (its marker `.magpend-dir.json` says which
+//! product, command and settings wrote it, and which files); it is locked for the command's
+//! lifetime ([`super::lock`]). Another product's directory, or the same product's with other
+//! settings, is refused (naming the first difference) unless `force`, which first removes the old
+//! product's files (those its marker lists, its run state `manifest.json` and `tiles/`, stray
 //! temporary files); a non-empty directory without a marker is always refused, so nothing is ever
 //! written into `/` or a home folder.
+//!
+//! The claims of this process are listed too, so that a process stopping at once (an interrupt)
+//! records what it wrote, or removes a folder it created and wrote nothing into ([`settle_all`]).
 
 use super::lock::{lock_dir, this_command, DirLock, LockError, LOCK_FILE};
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 use std::time::SystemTime;
 
 /// The marker's name inside the directory.
@@ -28,6 +34,10 @@ pub struct Marker {
     pub magpend_version: String,
     /// The files and folders the product wrote (names inside the directory).
     pub files: Vec<String>,
+    /// The settings that decide the product (null: not recorded, e.g. a tiled map, whose
+    /// `manifest.json` holds its identity).
+    #[serde(default, skip_serializing_if = "Value::is_null")]
+    pub settings: Value,
 }
 
 /// Why a directory cannot be claimed.
@@ -53,6 +63,16 @@ pub enum OutDirError {
         /// The product to be written.
         here: String,
     },
+    /// The directory holds the same product made with other settings.
+    #[error("{dir} holds a different '{product}' run ({difference}, there vs here)")]
+    OtherRun {
+        /// The directory.
+        dir: String,
+        /// The product.
+        product: String,
+        /// The first differing setting, `path: there vs here`.
+        difference: String,
+    },
     /// Another process writes there.
     #[error(transparent)]
     Busy(#[from] LockError),
@@ -70,14 +90,80 @@ pub enum OutDirError {
 
 /// A claimed output directory: locked until dropped; [`OutputDir::finish`] records the files.
 /// Dropped unfinished, a directory that the claim created and that holds nothing but bookkeeping
-/// is removed again (a refused or failed command leaves no empty folder behind).
+/// (and perhaps an empty `tiles/`) is removed again (a refused or failed command leaves no empty
+/// folder behind).
 #[derive(Debug)]
 pub struct OutputDir {
+    claim: Claim,
+    lock: Option<DirLock>,
+}
+
+/// What a claim knows: enough to record the files written since, or to undo it.
+#[derive(Clone, Debug)]
+struct Claim {
     dir: PathBuf,
     marker: Marker,
     started: SystemTime,
     created: bool,
-    lock: Option<DirLock>,
+}
+
+/// The claims of this process that are neither finished nor dropped.
+static CLAIMS: Mutex<Vec<Claim>> = Mutex::new(Vec::new());
+
+fn claims() -> std::sync::MutexGuard<'static, Vec<Claim>> {
+    CLAIMS.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+impl Claim {
+    /// Records in the marker every entry written since the claim.
+    fn record(&mut self) -> Result<(), OutDirError> {
+        let rd = std::fs::read_dir(&self.dir).map_err(io_err("cannot read", &self.dir))?;
+        for e in rd.filter_map(|e| e.ok()) {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let fresh = e
+                .metadata()
+                .and_then(|m| m.modified())
+                .is_ok_and(|t| t >= self.started);
+            if fresh && !is_bookkeeping(&name) && !self.marker.files.contains(&name) {
+                self.marker.files.push(name);
+            }
+        }
+        self.marker.files.sort();
+        write_marker(&self.dir, &self.marker)
+    }
+
+    /// Removes the directory if the claim created it and nothing but bookkeeping (and an empty
+    /// `tiles/`) is in it; whether it did.
+    fn undo(&self) -> bool {
+        if !self.created {
+            return false;
+        }
+        let no_tiles = entries(&self.dir.join("tiles")).is_ok_and(|n| n.is_empty());
+        let only_bookkeeping = entries(&self.dir).is_ok_and(|names| {
+            names
+                .iter()
+                .all(|n| is_bookkeeping(n) || (n == "tiles" && no_tiles))
+        });
+        if only_bookkeeping {
+            let _ = std::fs::remove_dir(self.dir.join("tiles"));
+            for name in [MARKER, LOCK_FILE] {
+                let _ = std::fs::remove_file(self.dir.join(name));
+            }
+            let _ = std::fs::remove_dir(&self.dir);
+        }
+        only_bookkeeping
+    }
+}
+
+/// For a process about to exit at once: every open claim records the files written since it was
+/// made (so that `force` can remove them later), or, if it created its directory and wrote nothing
+/// there, removes it. Temporary files should be gone first ([`super::atomic::abandon_all`]).
+pub fn settle_all() {
+    for claim in claims().iter_mut() {
+        if !claim.undo() {
+            let _ = claim.record();
+        }
+    }
 }
 
 fn io_err<'a>(
@@ -140,8 +226,21 @@ fn remove(dir: &Path, name: &str) -> Result<(), OutDirError> {
     result.map_err(io_err("cannot remove", &path))
 }
 
-/// Claims `dir` for `product` (see the module docs).
+/// Claims `dir` for `product` whatever its settings (see the module docs): for products whose
+/// run identity is kept elsewhere (a tiled map's manifest) or that have none.
 pub fn claim(dir: &Path, product: &str, force: bool) -> Result<OutputDir, OutDirError> {
+    claim_run(dir, product, &Value::Null, force)
+}
+
+/// Claims `dir` for `product` made with `settings` (see the module docs): a directory holding the
+/// same product made with other settings is refused unless `force` (null settings, here or
+/// there, are not compared).
+pub fn claim_run(
+    dir: &Path,
+    product: &str,
+    settings: &Value,
+    force: bool,
+) -> Result<OutputDir, OutDirError> {
     let shown = || dir.display().to_string();
     let content = |names: &[String]| names.iter().filter(|n| !is_bookkeeping(n)).count();
     // Refuse a foreign directory before writing anything into it (not even the lock).
@@ -189,6 +288,17 @@ pub fn claim(dir: &Path, product: &str, force: bool) -> Result<OutputDir, OutDir
             })
         }
         Some(m) => {
+            let compared = !(m.settings.is_null() || settings.is_null());
+            let difference = compared
+                .then(|| super::checkpoint::first_difference(&m.settings, settings, ""))
+                .flatten();
+            if let Some(difference) = difference {
+                return Err(OutDirError::OtherRun {
+                    dir: shown(),
+                    product: product.to_string(),
+                    difference: crate::io::text::shorten_words(&difference),
+                });
+            }
             files = m.files.clone();
             Some(m)
         }
@@ -198,17 +308,22 @@ pub fn claim(dir: &Path, product: &str, force: bool) -> Result<OutputDir, OutDir
         command: this_command(),
         magpend_version: env!("CARGO_PKG_VERSION").to_string(),
         files,
+        settings: settings.clone(),
     };
     // The old marker (with the command that wrote what is there) stays until this one finishes.
     if keep.is_none() {
         write_marker(dir, &marker)?;
     }
-    Ok(OutputDir {
+    let claim = Claim {
         dir: dir.to_path_buf(),
         marker,
         // A second of slack for file systems with coarse timestamps.
         started: SystemTime::now() - std::time::Duration::from_secs(1),
         created,
+    };
+    claims().push(claim.clone());
+    Ok(OutputDir {
+        claim,
         lock: Some(lock),
     })
 }
@@ -216,41 +331,27 @@ pub fn claim(dir: &Path, product: &str, force: bool) -> Result<OutputDir, OutDir
 impl OutputDir {
     /// The directory.
     pub fn dir(&self) -> &Path {
-        &self.dir
+        &self.claim.dir
     }
 
     /// Records in the marker every entry written since the claim (so that `force` can remove
     /// them later), then releases the lock.
     pub fn finish(mut self) -> Result<(), OutDirError> {
-        let rd = std::fs::read_dir(&self.dir).map_err(io_err("cannot read", &self.dir))?;
-        for e in rd.filter_map(|e| e.ok()) {
-            let name = e.file_name().to_string_lossy().into_owned();
-            let fresh = e
-                .metadata()
-                .and_then(|m| m.modified())
-                .is_ok_and(|t| t >= self.started);
-            if fresh && !is_bookkeeping(&name) && !self.marker.files.contains(&name) {
-                self.marker.files.push(name);
-            }
-        }
-        self.marker.files.sort();
-        let result = write_marker(&self.dir, &self.marker);
-        self.created = false;
+        let result = self.claim.record();
+        self.claim.created = false;
         result
     }
 }
 
 impl Drop for OutputDir {
     fn drop(&mut self) {
-        let only_bookkeeping =
-            entries(&self.dir).is_ok_and(|n| n.iter().all(|n| is_bookkeeping(n)));
-        if self.created && only_bookkeeping {
-            for name in [MARKER, LOCK_FILE] {
-                let _ = std::fs::remove_file(self.dir.join(name));
-            }
-            self.lock = None;
-            let _ = std::fs::remove_dir(&self.dir);
+        let mut list = claims();
+        if let Some(i) = list.iter().position(|c| c.dir == self.claim.dir) {
+            list.remove(i);
         }
+        drop(list);
+        self.claim.undo();
+        self.lock = None;
     }
 }
 

@@ -263,6 +263,7 @@ pub fn run_in_dir(
         opts.resume,
     )?;
     let report = run(spec, plan, engine, &store, opts.shard, observer)?;
+    observer.event(&Event::TilesFinished);
     if opts.shard != Shard::ALL {
         return Ok(DirOutcome::Shard(report));
     }
