@@ -4,8 +4,10 @@
 mod common;
 
 use common::magpend;
+use proptest::prelude::*;
 use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::process::{Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// A small, fast tiled map (4 tiles of 16 cells).
 fn map_args(out: &Path, samples: &str) -> Vec<String> {
@@ -179,6 +181,7 @@ fn finding_3_products_do_not_overwrite_each_other_and_foreign_dirs_are_refused()
     one_line_error(&out, "holds a 'map' output (written by `");
     assert_eq!(std::fs::read(r.join("label.npy")).unwrap(), label);
     let mut ics = map_args(&r, "20");
+    ics.retain(|a| a != "--tile" && a != "16");
     ics.extend(["--ics".into(), "2".into()]);
     one_line_error(&run(&ics), "not 'map --ics'");
     let merged = magpend()
@@ -477,54 +480,60 @@ fn finding_11_ambiguous_or_overflowing_parameter_sets_are_refused() {
     assert!(!o.exists(), "nothing written");
 }
 
-/// SplitMix64: a seeded generator for the bounded property tests below (no dependency, the
-/// same cases on every run).
-struct Cases(u64);
+/// Pieces of values as a user might mistype them: numbers of every size, signs, separators, words.
+const PIECES: [&str; 24] = [
+    "0",
+    "1",
+    "7",
+    "-",
+    "+",
+    ".",
+    "e",
+    "E",
+    ":",
+    ",",
+    " ",
+    "inf",
+    "nan",
+    "NaN",
+    "1e308",
+    "-1e308",
+    "1e-308",
+    "1e300",
+    "18446744073709551616",
+    "4294967296",
+    "é",
+    "0x10",
+    "_",
+    "99999999999999999999999999",
+];
 
-impl Cases {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
+/// A value made of up to 6 pieces, or any short string at all.
+fn token() -> impl Strategy<Value = String> {
+    prop_oneof![
+        3 => proptest::collection::vec(proptest::sample::select(&PIECES[..]), 0..7)
+            .prop_map(|p| p.concat()),
+        1 => "\\PC{0,12}",
+        1 => any::<f64>().prop_map(|x| x.to_string()),
+    ]
+}
 
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
+/// A value as the parsers see it: one token, `A:B:C` or `A,B`.
+fn argument() -> impl Strategy<Value = String> {
+    prop_oneof![
+        token(),
+        (token(), token(), token()).prop_map(|(a, b, c)| format!("{a}:{b}:{c}")),
+        (token(), token()).prop_map(|(a, b)| format!("{a},{b}")),
+    ]
+}
 
-    /// A value as a user might mistype it: numbers of every size, signs, separators, words.
-    fn token(&mut self) -> String {
-        const PIECES: [&str; 24] = [
-            "0",
-            "1",
-            "7",
-            "-",
-            "+",
-            ".",
-            "e",
-            "E",
-            ":",
-            ",",
-            " ",
-            "inf",
-            "nan",
-            "NaN",
-            "1e308",
-            "-1e308",
-            "1e-308",
-            "1e300",
-            "18446744073709551616",
-            "4294967296",
-            "é",
-            "0x10",
-            "_",
-            "99999999999999999999999999",
-        ];
-        (0..self.below(7))
-            .map(|_| PIECES[self.below(PIECES.len())])
-            .collect()
+/// A bounded number of cases, the same on every run (no failure files written).
+fn bounded(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        ..ProptestConfig::default()
     }
 }
 
@@ -537,16 +546,12 @@ fn names_value(err: &str, input: &str) -> bool {
             .any(|p| !p.trim().is_empty() && err.contains(p))
 }
 
-#[test]
-fn finding_property_argument_parsers_never_panic_and_name_the_value() {
-    use magpend::cli::parse;
-    let mut cases = Cases(12);
-    for _ in 0..256 {
-        let s = match cases.below(3) {
-            0 => cases.token(),
-            1 => format!("{}:{}:{}", cases.token(), cases.token(), cases.token()),
-            _ => format!("{},{}", cases.token(), cases.token()),
-        };
+proptest! {
+    #![proptest_config(bounded(512))]
+
+    #[test]
+    fn finding_property_argument_parsers_never_panic_and_name_the_value(s in argument()) {
+        use magpend::cli::parse;
         let results = std::panic::catch_unwind(|| {
             [
                 parse::finite(&s).map(|_| ()),
@@ -558,39 +563,46 @@ fn finding_property_argument_parsers_never_panic_and_name_the_value() {
                 parse::ic(&s).map(|_| ()),
                 parse::axis(&s).map(|_| ()),
                 parse::point_range(&s).map(|_| ()),
+                magpend::cli::sweep::sweep_axis(&s).map(|_| ()),
+                magpend::job::tiles::Shard::parse(&s).map(|_| ()),
             ]
-        })
-        .unwrap_or_else(|_| panic!("a parser panicked on {s:?}"));
-        for (i, r) in results.iter().enumerate() {
+        });
+        prop_assert!(results.is_ok(), "a parser panicked on {s:?}");
+        for (i, r) in results.unwrap().iter().enumerate() {
             if let Err(e) = r {
-                assert!(!e.contains('\n') && !e.is_empty(), "parser {i}, {s:?}: {e}");
-                assert!(names_value(e, &s), "parser {i}, {s:?}: {e}");
+                prop_assert!(!e.contains('\n') && !e.is_empty(), "parser {i}, {s:?}: {e}");
+                prop_assert!(names_value(e, &s), "parser {i}, {s:?}: {e}");
             }
         }
-        if let (Ok(a), Ok(_)) = (parse::axis(&s), parse::point_range(&s)) {
-            assert!(
-                a.min.is_finite() && a.max.is_finite() && a.min < a.max,
-                "{s:?}"
-            );
+        if let Ok(a) = parse::axis(&s) {
+            prop_assert!(a.min.is_finite() && a.max.is_finite() && a.min < a.max && a.n >= 1, "{s:?}");
+        }
+        if let Ok(r) = parse::point_range(&s) {
+            prop_assert!(r.points().iter().all(|x| x.is_finite()), "{s:?}");
+        }
+        if let Ok(x) = parse::positive(&s) {
+            prop_assert!(x.is_finite() && x > 0.0, "{s:?}");
+        }
+        if let Ok(d) = parse::duty(&s) {
+            prop_assert!(d > 0.0 && d < 1.0, "{s:?}");
         }
     }
-}
 
-#[test]
-fn finding_property_parameter_files_never_panic_and_name_the_key() {
-    use magpend::model::Params;
-    let paper = magpend::model::params::PAPER_TOML;
-    let keyed: Vec<(usize, &str)> = paper
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.starts_with('#'))
-        .filter_map(|(i, l)| l.split_once(" = ").map(|(k, _)| (i, k.trim())))
-        .collect();
-    let mut cases = Cases(13);
-    for _ in 0..256 {
-        let (line, key) = keyed[cases.below(keyed.len())];
-        let how = cases.below(3);
-        let token = cases.token();
+    #[test]
+    fn finding_property_parameter_files_never_panic_and_name_the_key(
+        pick in any::<proptest::sample::Index>(),
+        how in 0..3usize,
+        token in token(),
+    ) {
+        use magpend::model::Params;
+        let paper = magpend::model::params::PAPER_TOML;
+        let keyed: Vec<(usize, &str)> = paper
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.starts_with('#'))
+            .filter_map(|(i, l)| l.split_once(" = ").map(|(k, _)| (i, k.trim())))
+            .collect();
+        let (line, key) = keyed[pick.index(keyed.len())];
         let text: String = paper
             .lines()
             .enumerate()
@@ -602,23 +614,20 @@ fn finding_property_parameter_files_never_panic_and_name_the_key() {
             })
             .collect::<Vec<_>>()
             .join("\n");
-        let result = std::panic::catch_unwind(|| Params::from_toml_str(&text, "p.toml"))
-            .unwrap_or_else(|_| panic!("the loader panicked on {key} = {token:?} (case {how})"));
-        match result {
+        let result = std::panic::catch_unwind(|| Params::from_toml_str(&text, "p.toml"));
+        prop_assert!(result.is_ok(), "the loader panicked on {key} = {token:?} (case {how})");
+        match result.unwrap() {
             Ok(p) => {
                 let optional = how == 1 && key == "name";
-                assert!(
-                    how == 0 || optional,
-                    "{key} removed or repeated yet accepted"
-                );
-                assert!(p.natural_frequency().is_finite() || p.c + p.gamma < 0.0);
-                assert!(p.sigma().is_finite() && p.epsilon().is_finite());
+                prop_assert!(how == 0 || optional, "{key} removed or repeated yet accepted");
+                prop_assert!(p.natural_frequency().is_finite() || p.c + p.gamma < 0.0);
+                prop_assert!(p.sigma().is_finite() && p.epsilon().is_finite());
             }
             Err(e) => {
                 let e = e.to_string();
-                assert!(!e.contains('\n'), "{key} = {token:?}: {e}");
-                assert!(e.contains(key), "{key} = {token:?} (case {how}): {e}");
-                assert!(!e.contains("line 1:"), "{key} = {token:?}: {e}");
+                prop_assert!(!e.contains('\n'), "{key} = {token:?}: {e}");
+                prop_assert!(e.contains(key), "{key} = {token:?} (case {how}): {e}");
+                prop_assert!(!e.contains("line 1:"), "{key} = {token:?}: {e}");
             }
         }
     }
@@ -638,7 +647,7 @@ fn finding_9_conversions_and_simulations_that_overflow_are_refused() {
     let mut args: Vec<&str> = args.split(' ').collect();
     args.extend(["--out", h]);
     fails(&args, "diverged (non-finite state)");
-    assert!(!Path::new(h).join("hb.csv").exists(), "no table of NaNs");
+    assert!(!Path::new(h).exists(), "no table of NaNs, no empty folder");
     // The ranges themselves are refused before anything runs (finding 6/7).
     fails(
         &["hb", "--im-range=-1e308:1e308:3", "--out", h],
@@ -683,4 +692,356 @@ fn finding_13_a_cause_is_printed_once_and_merge_names_its_engine_in_words() {
         engine.starts_with("backend cpu") && !engine.contains('{'),
         "{engine}"
     );
+}
+
+/// Every name under `dir`, folders included (relative paths), sorted.
+fn tree(dir: &Path) -> Vec<String> {
+    let mut all = Vec::new();
+    for name in names(dir) {
+        let path = dir.join(&name);
+        if path.is_dir() {
+            all.extend(tree(&path).into_iter().map(|n| format!("{name}/{n}")));
+        }
+        all.push(name);
+    }
+    all.sort();
+    all
+}
+
+fn temporaries(dir: &Path) -> Vec<String> {
+    tree(dir)
+        .into_iter()
+        .filter(|n| n.contains(".tmp-"))
+        .collect()
+}
+
+/// Starts `args` (stderr captured), waits until `ready(dir)`, sends SIGINT, and returns the exit
+/// status, stderr and the seconds from the signal to the exit.
+fn interrupt_when(
+    args: &[String],
+    dir: &Path,
+    ready: impl Fn(&Path) -> bool,
+) -> (std::process::ExitStatus, String, f64) {
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("magpend"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !ready(dir) {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!(
+                "finished ({status}) before the phase to interrupt: {:?}",
+                tree(dir)
+            );
+        }
+        assert!(t0.elapsed().as_secs() < 60, "the phase never came");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let signalled = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let took = signalled.elapsed().as_secs_f64();
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        took,
+    )
+}
+
+/// The stop-at-once line is the last one on stderr, and the only error.
+fn stopped_at_once(status: std::process::ExitStatus, err: &str, took: f64) {
+    assert_eq!(status.code(), Some(130), "{status}: {err}");
+    assert!(took < 1.0, "took {took:.2} s to stop: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(
+        lines.iter().filter(|l| l.starts_with("Error")).count(),
+        1,
+        "{err}"
+    );
+    assert!(
+        lines
+            .last()
+            .unwrap()
+            .starts_with("Error: interrupted: stopped at once ("),
+        "{err}"
+    );
+}
+
+#[test]
+fn finding_6_a_first_sigint_while_a_map_writes_its_outputs_stops_at_once_and_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let r = tmp.path().join("r");
+    // Cheap cells, many of them: the outputs take a few tenths of a second after the last tile.
+    let args: Vec<String> = "map --backend cpu --quiet --f 1:5:500 --im 0:2:500 --transient 0 --samples 20 --min-steps 2 --dt-max 100 --tile 125000 --out"
+        .split(' ')
+        .map(String::from)
+        .chain([r.display().to_string()])
+        .collect();
+    let all_tiles = |dir: &Path| -> bool {
+        let Ok(text) = std::fs::read_to_string(dir.join("manifest.json")) else {
+            return false;
+        };
+        let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let t = &m["tiling"];
+        let n = |a: &str, b: &str| t[a].as_u64().unwrap().div_ceil(t[b].as_u64().unwrap());
+        let count = n("rows", "block_rows") * n("cols", "block_cols");
+        names(&dir.join("tiles"))
+            .iter()
+            .filter(|n| n.ends_with(".rec"))
+            .count() as u64
+            == count
+    };
+    let (status, err, took) = interrupt_when(&args, &r, all_tiles);
+    stopped_at_once(status, &err, took);
+    assert_eq!(temporaries(&r), Vec::<String>::new());
+    assert!(!r.join("meta.json").exists(), "stopped before the end");
+    // What was written is complete and recorded (so --force can remove it).
+    let marker: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(r.join(".magpend-dir.json")).unwrap())
+            .unwrap();
+    for name in names(&r).iter().filter(|n| n.ends_with(".npy")) {
+        assert!(
+            marker["files"]
+                .as_array()
+                .unwrap()
+                .contains(&name.as_str().into()),
+            "{name} not in {marker}"
+        );
+    }
+    let tiles: Vec<Vec<u8>> = (0..4)
+        .map(|t| std::fs::read(tile(&r, t)).unwrap())
+        .collect();
+    let again = run(&args);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert!(r.join("meta.json").exists() && r.join("figure.png").exists());
+    for (t, bytes) in tiles.iter().enumerate() {
+        assert!(
+            &std::fs::read(tile(&r, t)).unwrap() == bytes,
+            "tile {t} recomputed"
+        );
+    }
+}
+
+#[test]
+fn finding_6_a_first_sigint_while_writing_a_table_stops_at_once_and_leaves_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = tmp.path().join("s");
+    let args: Vec<String> = "simulate --periods 1000 --transient 0 --csv-rows-per-period 200 --out"
+        .split(' ')
+        .map(String::from)
+        .chain([s.display().to_string()])
+        .collect();
+    let writing = |dir: &Path| {
+        names(dir)
+            .iter()
+            .any(|n| n.starts_with(".trajectory.csv.tmp-"))
+    };
+    let (status, err, took) = interrupt_when(&args, &s, writing);
+    stopped_at_once(status, &err, took);
+    assert!(err.contains("1 file(s) being written removed"), "{err}");
+    assert!(
+        !s.exists(),
+        "the folder it made holds nothing: {:?}",
+        tree(&s)
+    );
+}
+
+#[test]
+fn finding_3_a_rerun_with_other_settings_is_refused_for_every_product() {
+    let tmp = tempfile::tempdir().unwrap();
+    let quick = "--transient 20 --samples 20 --backend cpu --quiet";
+    let cases: [(&str, &str, &str, &str); 7] = [
+        (
+            "basins",
+            "--theta=-0.5:0.5:3 --omega=-1:1:3",
+            "--im 0.18",
+            "im: 0.17 vs 0.18",
+        ),
+        (
+            "sweep",
+            "--axis im:0:1:3 --direction independent",
+            "--axis im:0:1:4",
+            "axis.range.n: 3 vs 4",
+        ),
+        (
+            "map",
+            "--ics 2 --f 1:5:2 --im 0:2:2",
+            "--ics 3",
+            "ics: 2 vs 3",
+        ),
+        (
+            "simulate",
+            "--periods 5 --transient 5",
+            "--ic 0.2,0",
+            "ic: [0.1,0.0] vs [0.2,0.0]",
+        ),
+        ("hb", "--im-range 0.01:1:5", "--f 3.3", "f: 3.2 vs 3.3"),
+        (
+            "statics",
+            "--i-range 0:1:11",
+            "--theta-max 0.5",
+            "theta_max: 0.6 vs 0.5",
+        ),
+        (
+            "basins",
+            "--theta=-0.5:0.5:3 --omega=-1:1:3",
+            "--samples 24",
+            "plan.samples: 20 vs 24",
+        ),
+    ];
+    for (i, (cmd, base, change, difference)) in cases.into_iter().enumerate() {
+        let dir = tmp.path().join(format!("d{i}"));
+        let mut args: Vec<String> = std::iter::once(cmd)
+            .chain(base.split(' '))
+            .chain(if ["basins", "sweep", "map"].contains(&cmd) {
+                quick.split(' ').collect::<Vec<_>>()
+            } else {
+                vec![]
+            })
+            .map(String::from)
+            .chain(["--out".to_string(), dir.display().to_string()])
+            .collect();
+        let first = run(&args);
+        assert!(
+            first.status.success(),
+            "{cmd}: {}",
+            String::from_utf8_lossy(&first.stderr)
+        );
+        // The same settings again: computed again, accepted.
+        assert!(run(&args).status.success(), "{cmd} again");
+        let meta = std::fs::read(dir.join("meta.json")).unwrap();
+        let plain = args.clone();
+        let (flag, value) = change.split_once(' ').unwrap();
+        match args.iter().position(|a| a == flag) {
+            Some(at) => args[at + 1] = value.to_string(),
+            None => args.extend([flag.to_string(), value.to_string()]),
+        }
+        let refused = run(&args);
+        one_line_error(
+            &refused,
+            &format!("holds a different '{}' run ({difference}, there vs here): use another --out, or --force", if cmd == "map" { "map --ics" } else { cmd }),
+        );
+        assert!(
+            std::fs::read(dir.join("meta.json")).unwrap() == meta,
+            "{cmd}: untouched"
+        );
+        args.push("--force".into());
+        let forced = run(&args);
+        assert!(
+            forced.status.success(),
+            "{cmd} --force: {}",
+            String::from_utf8_lossy(&forced.stderr)
+        );
+        assert!(
+            std::fs::read(dir.join("meta.json")).unwrap() != meta,
+            "{cmd}: replaced"
+        );
+        // And now the first settings are the different run.
+        one_line_error(&run(&plain), "holds a different");
+    }
+}
+
+#[test]
+fn finding_13_flags_that_a_mode_ignores_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = tmp.path().join("o");
+    let o = o.to_str().unwrap();
+    let cases: [(&[&str], &str); 10] = [
+        (
+            &["map", "--adapter", "0"],
+            "--adapter '0' names a GPU adapter, which --backend cpu does not use",
+        ),
+        (
+            &["basins", "--backend", "cpu", "--adapter", "llvmpipe"],
+            "which --backend cpu does not use",
+        ),
+        (
+            &["sweep", "--backend", "gpu", "--threads", "2"],
+            "--threads 2 sets the CPU engine's threads, which --backend gpu does not use",
+        ),
+        (
+            &["map", "--transient", "10", "--min-periods", "5"],
+            "'--transient <PERIODS>' cannot be used with '--min-periods <PERIODS>'",
+        ),
+        (
+            &["basins", "--transient", "10", "--max-time", "50"],
+            "cannot be used with '--max-time <SECONDS>'",
+        ),
+        (
+            &["sweep", "--transient", "10", "--check-every", "4"],
+            "cannot be used with '--check-every <PERIODS>'",
+        ),
+        (
+            &[
+                "map",
+                "--f",
+                "1:5:8",
+                "--min-periods",
+                "400",
+                "--max-time",
+                "60",
+            ],
+            "--min-periods 400 at f = 1.2500 Hz last 320 s, above --max-time 60 s",
+        ),
+        (
+            &["basins", "--f", "0.5", "--max-time", "100"],
+            "--min-periods 100 at f = 0.5000 Hz last 200 s, above --max-time 100 s",
+        ),
+        (
+            &["simulate", "--duty", "0.3"],
+            "--duty 0.3 applies to --current square only, not sine",
+        ),
+        (
+            &["map", "--min-confidence", "0.5"],
+            "required arguments were not provided: --ensemble <K>",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut a = args.to_vec();
+        a.extend(["--out", o]);
+        fails(&a, needle);
+        assert!(!Path::new(o).exists(), "{args:?}");
+    }
+    fails(
+        &["map", "--ics", "2", "--tile", "16", "--out", o],
+        "expected no --shard, --resume or --tile with them",
+    );
+}
+
+#[test]
+fn finding_10_a_full_disk_is_one_line_and_leaves_no_temporary_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bin = assert_cmd::cargo::cargo_bin("magpend");
+    // RLIMIT_FSIZE: a write past 16 KiB fails with EFBIG, as a full disk fails with ENOSPC.
+    let cases = [
+        ("map --backend cpu --quiet --f 1:5:32 --im 0:2:32 --transient 20 --samples 20 --tile 1024", "tile-000000.rec"),
+        ("map --backend cpu --quiet --f 1:5:32 --im 0:2:32 --transient 20 --samples 20 --tile 256", ".npy"),
+        ("simulate --periods 40 --transient 10", "trajectory.csv"),
+        ("basins --backend cpu --quiet --theta=-0.5:0.5:8 --omega=-1:1:8 --transient 20 --samples 20", ".png"),
+    ];
+    for (i, (args, what)) in cases.into_iter().enumerate() {
+        let dir = tmp.path().join(format!("d{i}"));
+        let out = std::process::Command::new("bash")
+            .arg("-c")
+            .arg(format!(
+                "trap '' XFSZ; ulimit -f 16; exec \"$0\" {args} --out \"$1\""
+            ))
+            .arg(&bin)
+            .arg(&dir)
+            .output()
+            .unwrap();
+        one_line_error(&out, "File too large (os error 27)");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("cannot write {}", dir.display())) && err.contains(what),
+            "{args}: {err}"
+        );
+        assert_eq!(temporaries(&dir), Vec::<String>::new(), "{args}");
+    }
 }

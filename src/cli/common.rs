@@ -146,8 +146,8 @@ impl PlanArgs {
     /// forcing frequency `f_min` of the job, Hz (an impossible request; the defaults' own
     /// overlap below 1/3 Hz follows the documented rule that --min-periods wins).
     pub fn check_time(&self, f_min: f64) -> Result<()> {
-        let defaults =
-            self.min_periods == plan::DEFAULT_MIN_PERIODS && self.max_time == plan::DEFAULT_MAX_TIME;
+        let defaults = self.min_periods == plan::DEFAULT_MIN_PERIODS
+            && self.max_time == plan::DEFAULT_MAX_TIME;
         let lasts = self.min_periods as f64 / f_min;
         if self.transient.is_none() && !defaults && lasts > self.max_time {
             bail!(
