@@ -140,7 +140,10 @@ fn finding_2_a_second_writer_fails_at_once_and_a_dead_holders_lock_is_taken_over
         .unwrap();
     let lock = r.join(".magpend.lock");
     let t0 = std::time::Instant::now();
-    while !std::fs::read_to_string(&lock).is_ok_and(|t| t.starts_with("pid ")) {
+    // The lock and the manifest (the run's identity, compared after the SIGKILL below).
+    while !(std::fs::read_to_string(&lock).is_ok_and(|t| t.starts_with("pid "))
+        && r.join("manifest.json").exists())
+    {
         assert!(
             t0.elapsed().as_secs() < 20,
             "the first run never took the lock"
@@ -527,12 +530,13 @@ fn argument() -> impl Strategy<Value = String> {
     ]
 }
 
-/// A bounded number of cases, the same on every run (no failure files written).
+/// A bounded number of cases, the same on every run (a fixed seed; no failure files written).
 fn bounded(cases: u32) -> ProptestConfig {
     ProptestConfig {
         cases,
         failure_persistence: None,
         rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(12),
         ..ProptestConfig::default()
     }
 }
@@ -952,7 +956,7 @@ fn finding_13_flags_that_a_mode_ignores_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let o = tmp.path().join("o");
     let o = o.to_str().unwrap();
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["map", "--adapter", "0"],
             "--adapter '0' names a GPU adapter, which --backend cpu does not use",
@@ -978,22 +982,6 @@ fn finding_13_flags_that_a_mode_ignores_are_refused() {
             "cannot be used with '--check-every <PERIODS>'",
         ),
         (
-            &[
-                "map",
-                "--f",
-                "1:5:8",
-                "--min-periods",
-                "400",
-                "--max-time",
-                "60",
-            ],
-            "--min-periods 400 at f = 1.2500 Hz last 320 s, above --max-time 60 s",
-        ),
-        (
-            &["basins", "--f", "0.5", "--max-time", "100"],
-            "--min-periods 100 at f = 0.5000 Hz last 200 s, above --max-time 100 s",
-        ),
-        (
             &["simulate", "--duty", "0.3"],
             "--duty 0.3 applies to --current square only, not sine",
         ),
@@ -1011,6 +999,19 @@ fn finding_13_flags_that_a_mode_ignores_are_refused() {
     fails(
         &["map", "--ics", "2", "--tile", "16", "--out", o],
         "expected no --shard, --resume or --tile with them",
+    );
+    // --min-periods that outlast --max-time: min-periods wins, said on stderr (a short --max-time
+    // over a wide f range is a documented use, so it is not refused).
+    let out = magpend()
+        .args("map --backend cpu --quiet --f 1:5:1 --im 0:1:1 --min-periods 400 --max-periods 400 --max-time 60 --samples 20 --out".split(' '))
+        .arg(o)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(
+        err.trim(),
+        "warning: --min-periods 400 at f = 3.0000 Hz last 133 s, above --max-time 60 s: below f = 6.6667 Hz cells run --min-periods periods (lower --min-periods for --max-time to hold)"
     );
 }
 

@@ -103,7 +103,7 @@ impl BasinsCmd {
             images: !self.metrics_only,
         };
         let plan = self.plan.plan(&self.dynamics)?;
-        self.plan.check_time(self.f)?;
+        self.plan.check_time(self.f);
         let engine = self.engine.engine()?;
         let cells = self.theta.n.saturating_mul(self.omega.n);
         let alpha_runs = spec.metrics.as_ref().map_or(0, |m| {

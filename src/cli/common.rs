@@ -105,8 +105,8 @@ impl DynamicsArgs {
 /// How every instance is integrated and classified (the Plan).
 #[derive(Args, Debug, Clone)]
 pub struct PlanArgs {
-    /// Adaptive transient: least number of periods before the first period test (it outlasts
-    /// --max-time below f = min-periods / max-time; giving either so is refused as impossible).
+    /// Adaptive transient: least number of periods before the first period test (it wins over
+    /// --max-time below f = min-periods / max-time, which is said on stderr).
     #[arg(long, value_name = "PERIODS", default_value_t = plan::DEFAULT_MIN_PERIODS, value_parser = parse::count, allow_negative_numbers = true, conflicts_with = "transient")]
     pub min_periods: u32,
     /// Adaptive transient: most periods (also bounded by --max-time).
@@ -142,23 +142,24 @@ pub struct PlanArgs {
 }
 
 impl PlanArgs {
-    /// Refuses an adaptive transient whose --min-periods outlast its --max-time at the lowest
-    /// forcing frequency `f_min` of the job, Hz (an impossible request; the defaults' own
-    /// overlap below 1/3 Hz follows the documented rule that --min-periods wins).
-    pub fn check_time(&self, f_min: f64) -> Result<()> {
+    /// Warns on stderr when the adaptive transient's --min-periods outlast its --max-time at the
+    /// lowest forcing frequency `f_min` of the job, Hz: there --max-time cannot hold and
+    /// --min-periods wins (the documented rule). Not refused: maps over a wide f range with a short
+    /// --max-time are a documented use; the defaults' own overlap below 1/3 Hz is not repeated.
+    pub fn check_time(&self, f_min: f64) {
         let defaults = self.min_periods == plan::DEFAULT_MIN_PERIODS
             && self.max_time == plan::DEFAULT_MAX_TIME;
         let lasts = self.min_periods as f64 / f_min;
         if self.transient.is_none() && !defaults && lasts > self.max_time {
-            bail!(
-                "--min-periods {} at f = {:.4} Hz last {:.0} s, above --max-time {} s: expected min-periods <= max-time x f (lower --min-periods, or raise --max-time or the lowest f)",
+            eprintln!(
+                "warning: --min-periods {} at f = {:.4} Hz last {:.0} s, above --max-time {} s: below f = {:.4} Hz cells run --min-periods periods (lower --min-periods for --max-time to hold)",
                 self.min_periods,
                 f_min,
                 lasts,
-                crate::io::text::num(self.max_time)
+                crate::io::text::num(self.max_time),
+                self.min_periods as f64 / self.max_time
             );
         }
-        Ok(())
     }
 
     /// The Plan, with the step settings of `dynamics` (whose consistency it checks).

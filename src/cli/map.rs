@@ -106,7 +106,7 @@ impl MapCmd {
             bail!("--ics and --ensemble are two kinds of multi-IC map: expected one of them");
         }
         let plan = self.plan.plan(&self.dynamics)?;
-        self.plan.check_time(spec.f.centres()[0])?;
+        self.plan.check_time(spec.f.centres()[0]);
         if self.ics > 1
             && (self.tiles.shard != Shard::ALL || self.tiles.resume || self.tiles.tile.is_some())
         {

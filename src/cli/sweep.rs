@@ -174,7 +174,7 @@ impl SweepCmd {
         }
         .iter()
         .fold(f64::INFINITY, |a, &b| a.min(b));
-        self.plan.check_time(f_min)?;
+        self.plan.check_time(f_min);
         let kept = (branches * spec.values.len()) as u64;
         super::common::check_cost(&plan, &groups, engine.as_ref(), kept, self.plan.max_steps)?;
         let mut run = super::common::run_settings(self, &base.params)?;

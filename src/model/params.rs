@@ -208,9 +208,16 @@ impl Params {
                     // A missing key has the whole document as its span: no line to show.
                     .filter(|_| !e.message().starts_with("missing field"))
                     .map(|s| {
-                        let line = text[..s.start].matches('\n').count() + 1;
-                        let content = text.lines().nth(line - 1).unwrap_or("").trim();
-                        format!(" (line {line}: `{content}`)")
+                        // The line of the span, or the last non-blank one before it (a string
+                        // left open at the end of a line is reported on the next).
+                        let at = text[..s.start.min(text.len())].matches('\n').count();
+                        let lines: Vec<&str> = text.lines().collect();
+                        let line = (0..=at.min(lines.len().saturating_sub(1)))
+                            .rev()
+                            .find(|&i| !lines[i].trim().is_empty())
+                            .unwrap_or(at);
+                        let content = lines.get(line).map_or("", |l| l.trim());
+                        format!(" (line {}: `{content}`)", line + 1)
                     })
                     .unwrap_or_default(),
         })?;
