@@ -360,6 +360,16 @@ fn finding_6_7_ranges_that_overflow_are_refused_up_front() {
         &["hb", "--im-range=-1e308:1e308:3", "--out", o],
         "is too wide",
     );
+    for args in [
+        ["statics", "--i-range", "0:1:4000000000"],
+        ["hb", "--im-range", "0.01:1:4000000000"],
+        ["sweep", "--axis", "im:0:1:4000000000"],
+    ] {
+        let mut a = args.to_vec();
+        a.extend(["--out", o]);
+        fails(&a, "N = 4000000000 in '");
+        fails(&a, "is too many points: expected at most 1000000");
+    }
     fails(
         &["statics", "--search-max", "1e308", "--out", o],
         "--search-max 1e308 rad is too large",
@@ -530,10 +540,14 @@ fn argument() -> impl Strategy<Value = String> {
     ]
 }
 
-/// A bounded number of cases, the same on every run (a fixed seed; no failure files written).
+/// A bounded number of cases, the same on every run (a fixed seed; no failure files written);
+/// `PROPTEST_CASES=N` runs N instead (a longer search on a quiet machine).
 fn bounded(cases: u32) -> ProptestConfig {
     ProptestConfig {
-        cases,
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(cases),
         failure_persistence: None,
         rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
         rng_seed: proptest::test_runner::RngSeed::Fixed(12),
@@ -582,6 +596,7 @@ proptest! {
             prop_assert!(a.min.is_finite() && a.max.is_finite() && a.min < a.max && a.n >= 1, "{s:?}");
         }
         if let Ok(r) = parse::point_range(&s) {
+            prop_assert!(r.n <= parse::MAX_POINTS, "{s:?}");
             prop_assert!(r.points().iter().all(|x| x.is_finite()), "{s:?}");
         }
         if let Ok(x) = parse::positive(&s) {

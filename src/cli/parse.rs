@@ -134,6 +134,9 @@ pub fn axis(s: &str) -> Result<AxisSpec, String> {
     Ok(AxisSpec { min, max, n })
 }
 
+/// Most points of a `MIN:MAX:N` range (their values are held in memory before any cost check).
+pub const MAX_POINTS: usize = 1_000_000;
+
 /// Parses `MIN:MAX:N` with MIN < MAX and N >= 2 points, ends included.
 pub fn point_range(s: &str) -> Result<PointRange, String> {
     let parts: Vec<&str> = s.split(':').collect();
@@ -150,6 +153,11 @@ pub fn point_range(s: &str) -> Result<PointRange, String> {
         .map_err(|_| format!("N = '{}' in '{s}' is not a whole number >= 2", parts[2]))?;
     if n < 2 {
         return Err(format!("N = {n} in '{s}': expected at least 2 points"));
+    }
+    if n > MAX_POINTS {
+        return Err(format!(
+            "N = {n} in '{s}' is too many points: expected at most {MAX_POINTS}"
+        ));
     }
     if min >= max {
         return Err(format!(

@@ -208,9 +208,11 @@ impl Params {
                     // A missing key has the whole document as its span: no line to show.
                     .filter(|_| !e.message().starts_with("missing field"))
                     .map(|s| {
-                        // The line of the span, or the last non-blank one before it (a string
-                        // left open at the end of a line is reported on the next).
-                        let at = text[..s.start.min(text.len())].matches('\n').count();
+                        // The line of the span, or the last non-blank one before it: a string
+                        // left open at the end of a line is reported at the start of the next.
+                        let before = &text.as_bytes()[..s.start.min(text.len())];
+                        let before = before.strip_suffix(b"\n").unwrap_or(before);
+                        let at = before.iter().filter(|&&b| b == b'\n').count();
                         let lines: Vec<&str> = text.lines().collect();
                         let line = (0..=at.min(lines.len().saturating_sub(1)))
                             .rev()
@@ -490,5 +492,10 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("malformed"), "{e}");
+        // A string left open is named on its own line, not the next.
+        let e = Params::from_toml_str("J = 1.0\nname = \"\\\nbeta = 2.0", "t")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("(line 2: `name = \"\\`)"), "{e}");
     }
 }
