@@ -2,6 +2,7 @@
 //! balance, model conversion (section 2–4 of the paper) and spectra.
 
 pub mod basin_metrics;
+pub mod boundary_agreement;
 pub mod conversion;
 pub mod equilibria;
 pub mod harmonic_balance;

@@ -8,7 +8,7 @@ use crate::job::tiles::Shard;
 use crate::observe::Stoppable;
 use crate::orbit::NewtonSettings;
 use crate::products::map::{self, label_name, DirOutcome, DirRun, Ensemble, MapSpec, MapSummary};
-use crate::products::multistability;
+use crate::products::{multistability, overlay};
 use anyhow::{bail, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -62,6 +62,13 @@ pub struct MapCmd {
     /// cells whose Newton failed, by reason). Needs the whole map (no --shard, --ics 1).
     #[arg(long)]
     floquet: bool,
+    /// Draw the curves of CURVES (curves.json of `magpend curves`, in this (f, I_m) plane) over
+    /// figure.png, lyapunov.png and floquet.png (fold solid, period doubling dashed,
+    /// Neimark-Sacker dotted) and record in meta.json the share of the map's P1|P2 and P2|P4
+    /// boundary cell pairs within 1.5 cells of a period-doubling curve. Needs the whole map (no
+    /// --shard, --ics 1).
+    #[arg(long, value_name = "CURVES")]
+    overlay: Option<PathBuf>,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-map")]
     out: PathBuf,
@@ -114,6 +121,14 @@ impl MapCmd {
         {
             bail!("--floquet refines the cells of a whole single-IC map: expected --ics 1 and no --ensemble or --shard with it");
         }
+        if self.overlay.is_some() && (self.ics > 1 || self.tiles.shard != Shard::ALL) {
+            bail!("--overlay draws over the figures of a whole single-IC map: expected --ics 1 and no --shard with it");
+        }
+        let curves = match &self.overlay {
+            // Read before the map is computed, so that a bad file fails at once.
+            Some(path) => Some((path, overlay::read_curves(path)?)),
+            None => None,
+        };
         map::check_memory(&spec, self.ics as usize * spec.members())?;
         let engine = self.engine.engine()?;
         // A shard computes about 1/n of the cells.
@@ -170,6 +185,12 @@ impl MapCmd {
         let outcome = map::run_in_dir(&spec, &plan, engine.as_ref(), &opts, &observer);
         bar.finish();
         let outcome = outcome?;
+        let drawn = match (&outcome, &curves) {
+            (DirOutcome::Map(..), Some((path, list))) => {
+                Some(overlay::draw_in_place(&self.out, path, list)?)
+            }
+            _ => None,
+        };
         out.finish()?;
         match outcome {
             DirOutcome::Shard(run) => println!(
@@ -196,6 +217,9 @@ impl MapCmd {
                         fl.not_periodic,
                         fl.wall_s
                     );
+                }
+                if let Some(d) = drawn {
+                    eprintln!("overlay: {} curves; {}", d.curves, d.agreement.line());
                 }
                 println!("wrote {}", self.out.display());
             }

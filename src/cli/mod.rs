@@ -12,6 +12,7 @@ pub mod hb;
 pub mod map;
 pub mod merge;
 pub mod orbit;
+pub mod overlay;
 pub mod paper;
 pub mod params_cmd;
 pub mod parse;
@@ -56,6 +57,9 @@ enum Command {
     /// Neimark–Sacker and branch points, branch switching, a sweep's jumps explained: branch.csv,
     /// bifurcations.json, branch.png.
     Continue(continue_cmd::ContinueCmd),
+    /// Draw bifurcation curves (curves.json of `magpend curves`) over an existing map's figures and
+    /// measure how much of its period-doubling boundaries they explain: figure.png, overlay.json.
+    Overlay(overlay::OverlayCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
     /// CSV tables, torque.png, equilibria.png, eigenvalues.png, potential.png, meta.json.
     Statics(statics::StaticsCmd),
@@ -97,6 +101,7 @@ impl Cli {
             Command::Simulate(c) => c.run(),
             Command::Orbit(c) => c.run(),
             Command::Continue(c) => c.run(),
+            Command::Overlay(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),
             Command::Hb(c) => c.run(),

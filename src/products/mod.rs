@@ -1,13 +1,14 @@
 //! Products: what each command delivers, computed through an engine (or the analysis) and
 //! written as outputs. Each product's driver lives here, so a library caller gets exactly what the
 //! CLI writes: [`map`] (resumable, sharded, merged), [`basins`], [`sweep`], [`multistability`],
-//! [`trajectory`], [`hb`], [`statics`] and [`paper`].
+//! [`trajectory`], [`hb`], [`statics`], [`paper`], and [`overlay`] (curves over a map).
 
 pub mod basin_metrics;
 pub mod basins;
 pub mod hb;
 pub mod map;
 pub mod multistability;
+pub mod overlay;
 pub mod paper;
 pub mod statics;
 pub mod sweep;

@@ -1,6 +1,7 @@
 //! Map images: the raw image (one pixel per cell) and the annotated figure (axes, ticks, units,
 //! title, legend or colour bar), lowest row at the bottom like the paper's figures.
 
+use super::overlay::{self, Canvas, Overlay};
 use super::palette::{viridis, Rgb};
 use super::plot::{encode_png, ensure_font, FONT};
 use anyhow::{anyhow, Result};
@@ -102,9 +103,19 @@ fn hatch_pixel(c: Rgb, xx: i32, yy: i32) -> Rgb {
 /// Pixels between the hatch lines of marked cells.
 const HATCH_PERIOD: i32 = 6;
 
+/// What is drawn over a map's cells.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Layers<'a> {
+    /// Cells to hatch and dim (a map's uncertain cells); the last legend entry's swatch is
+    /// hatched the same way (its key).
+    pub marked: Option<&'a [bool]>,
+    /// Curves drawn over the cells, with their legend entries below the key.
+    pub overlay: Option<&'a Overlay>,
+}
+
 /// Renders the figure to PNG bytes.
 pub fn render(fig: &MapFigure, grid: &ColorGrid) -> Result<Vec<u8>> {
-    render_marked(fig, grid, None)
+    render_layers(fig, grid, Layers::default())
 }
 
 /// Renders the figure with the cells where `marked` is true hatched and dimmed (a map's uncertain
@@ -114,6 +125,19 @@ pub fn render_marked(
     grid: &ColorGrid,
     marked: Option<&[bool]>,
 ) -> Result<Vec<u8>> {
+    render_layers(
+        fig,
+        grid,
+        Layers {
+            marked,
+            overlay: None,
+        },
+    )
+}
+
+/// Renders the figure with its [`Layers`] to PNG bytes.
+pub fn render_layers(fig: &MapFigure, grid: &ColorGrid, layers: Layers<'_>) -> Result<Vec<u8>> {
+    let marked = layers.marked;
     super::plot::check_range("x", fig.x_range)?;
     super::plot::check_range("y", fig.y_range)?;
     ensure_font();
@@ -165,6 +189,9 @@ pub fn render_marked(
             buf[o..o + 3].copy_from_slice(&c);
         }
     }
+    if let Some(ov) = layers.overlay {
+        draw_overlay(&mut buf, fig, (x0, x1, y0, y1), ov)?;
+    }
     if let (Some(_), Key::Legend(entries)) = (marked, &fig.key) {
         // The swatch of the last entry (drawn by `draw_key` at x 10..34, y 70 + 34 i ..+22).
         let y = 70 + 34 * (entries.len() as i32 - 1);
@@ -178,6 +205,58 @@ pub fn render_marked(
         }
     }
     encode_png(&buf, SIZE)
+}
+
+/// Where the overlay's legend starts in the key column: below the legend entries, or below a
+/// colour bar.
+fn overlay_legend_top(key: &Key) -> i32 {
+    match key {
+        Key::Legend(entries) => 70 + 34 * entries.len() as i32 + 16,
+        Key::ColorBar { .. } => 680,
+    }
+}
+
+/// Draws the overlay's curves clipped to the plotting area `clip`, and its legend in the key column.
+fn draw_overlay(
+    buf: &mut [u8],
+    fig: &MapFigure,
+    clip: (i32, i32, i32, i32),
+    ov: &Overlay,
+) -> Result<()> {
+    let (w, h) = SIZE;
+    overlay::draw(
+        &mut Canvas {
+            buf,
+            size: SIZE,
+            clip,
+        },
+        ov,
+        fig.x_range,
+        fig.y_range,
+    );
+    let left = (w - KEY_WIDTH) as i32;
+    let top = overlay_legend_top(&fig.key);
+    let mut key = Canvas {
+        buf,
+        size: SIZE,
+        clip: (left, w as i32, 0, h as i32),
+    };
+    for (i, (dash, _)) in ov.legend.iter().enumerate() {
+        overlay::swatch(&mut key, (left + 8, top + 30 * i as i32 + 11), 30, *dash);
+    }
+    let root = BitMapBackend::with_buffer(buf, SIZE).into_drawing_area();
+    let text = (FONT, 16).into_font();
+    let err = |e: String| anyhow!("drawing failed: {e}");
+    for (i, (_, label)) in ov.legend.iter().enumerate() {
+        root.draw(&Text::new(
+            label.clone(),
+            (left + 46, top + 30 * i as i32 + 3),
+            text.clone(),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
 }
 
 fn draw_key<DB: DrawingBackend>(
@@ -235,6 +314,16 @@ pub fn write_figure_marked(
     marked: &[bool],
 ) -> Result<()> {
     crate::io::atomic::write_atomic(path, &render_marked(fig, grid, Some(marked))?)
+}
+
+/// Renders and writes the figure with its [`Layers`] atomically.
+pub fn write_layers(
+    path: &Path,
+    fig: &MapFigure,
+    grid: &ColorGrid,
+    layers: Layers<'_>,
+) -> Result<()> {
+    crate::io::atomic::write_atomic(path, &render_layers(fig, grid, layers)?)
 }
 
 /// Renders and writes the figure atomically.

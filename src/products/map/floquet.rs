@@ -10,8 +10,6 @@ use crate::io::npy::NpyStream;
 use crate::job::Plan;
 use crate::orbit::cells::{floquet_arrays, refine_cells};
 use crate::orbit::NewtonSettings;
-use crate::render::map_image::{write_figure, ColorGrid, Key, MapFigure};
-use crate::render::palette::viridis;
 use anyhow::Result;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -83,7 +81,12 @@ pub fn write_floquet(
     max_npy.finish()?;
     mult_npy.finish()?;
     summary.wall_s = started.elapsed().as_secs_f64();
-    figure(dir, spec, &max_abs)?;
+    super::figures::floquet(
+        &dir.join("floquet.png"),
+        &super::Frame::of(spec),
+        &max_abs,
+        None,
+    )?;
     io::sidecar::write(
         &dir.join("floquet.json"),
         &spec.params,
@@ -108,32 +111,4 @@ pub fn write_floquet(
         }),
     )?;
     Ok(summary)
-}
-
-/// floquet.png: |μ|max on viridis from its smallest value to max(1, largest); white where NaN.
-fn figure(dir: &Path, spec: &MapSpec, max_abs: &[f64]) -> Result<()> {
-    let finite = max_abs.iter().copied().filter(|v| v.is_finite());
-    let lo = finite.clone().fold(f64::INFINITY, f64::min);
-    let hi = finite.fold(1.0f64, f64::max);
-    let lo = if lo.is_finite() && lo < hi { lo } else { 0.0 };
-    let grid = ColorGrid::from_values(spec.im.n, spec.f.n, max_abs, |v| {
-        viridis((v - lo) / (hi - lo))
-    });
-    let fig = MapFigure {
-        title: format!(
-            "Largest Floquet multiplier |μ|max: model {}, {} current (white: not periodic or Newton failed)",
-            spec.model.name(),
-            spec.current.name()
-        ),
-        x_label: "f (Hz)".into(),
-        y_label: "I_m (A)".into(),
-        x_range: (spec.f.min, spec.f.max),
-        y_range: (spec.im.min, spec.im.max),
-        key: Key::ColorBar {
-            min: lo,
-            max: hi,
-            label: "|μ|max".into(),
-        },
-    };
-    write_figure(&dir.join("floquet.png"), &fig, &grid)
 }

@@ -5,17 +5,21 @@
 //!   [`crate::job::TileStore`] (the run directory on disk, or memory), reporting every finished
 //!   tile to the observer and stopping between tiles when it asks;
 //! - [`run_in_dir`] is `magpend map`: the run directory opened or resumed, the run, the outputs;
+//! - [`load_map`] reads a map directory back (spec, plan, arrays);
 //! - [`merge`] assembles the outputs of a sharded run from its shards' directories;
 //! - [`Ensemble`]: K instances per cell and the confidence outputs (`ensemble.rs`);
 //! - [`write_outputs`] writes the arrays, images and sidecar from records delivered band by band;
+//! - [`figures`]: figure.png and the continuous figures, with or without curves drawn over them;
 //! - [`write_floquet`] (`map --floquet`) refines every periodic cell by Newton–shooting and writes
 //!   its Floquet multipliers.
 
 mod ensemble;
 mod error;
+pub mod figures;
 mod floquet;
 mod merge;
 mod outputs;
+mod read;
 mod run;
 mod spec;
 
@@ -25,8 +29,10 @@ pub use ensemble::{
     DEFAULT_PERTURB, LABEL_SLOTS, LYAPUNOV_CLEARLY_POSITIVE,
 };
 pub use error::MapError;
+pub use figures::Frame;
 pub use floquet::{write_floquet, FloquetSummary};
 pub use merge::merge;
 pub use outputs::{write_outputs, MapSummary, RecordBands, RunInfo, TileBands};
+pub use read::{load_map, read_grid, Layers, LoadedMap};
 pub use run::{check_memory, manifest, run, run_in_dir, DirOutcome, DirRun, RunReport};
 pub use spec::{MapSpec, MapSpecBuilder, SpecError, MAX_BLOCK_ROWS};

@@ -2,6 +2,7 @@
 //! `.npy` files, the raw and annotated images, `summary.csv` and `meta.json`.
 
 use super::ensemble::{verdict, EnsembleArrays, EnsembleSummary};
+use super::figures::{self, Frame, Uncertain};
 use super::MapSpec;
 use crate::io;
 use crate::io::npy::NpyStream;
@@ -9,10 +10,8 @@ use crate::job::tiles::Tiling;
 use crate::job::{Plan, Record};
 use crate::model::CurrentKind;
 use crate::record::label_name;
-use crate::render::map_image::{
-    write_figure, write_figure_marked, write_raw, ColorGrid, Key, MapFigure,
-};
-use crate::render::palette::{label_color, label_legend, viridis};
+use crate::render::map_image::{write_raw, ColorGrid};
+use crate::render::palette::label_color;
 use anyhow::Result;
 use serde_json::{json, Value};
 use std::path::Path;
@@ -286,85 +285,45 @@ pub fn write_outputs(
         }),
     )?;
 
-    let grid = ColorGrid::from_values(rows, cols, &labels, label_color);
-    drop(labels);
-    write_raw(&dir.join("map.png"), &grid)?;
+    write_raw(
+        &dir.join("map.png"),
+        &ColorGrid::from_values(rows, cols, &labels, label_color),
+    )?;
     let ensemble = match ensemble {
         Some(e) => Some(e.finish(k, min_confidence)?),
         None => None,
     };
-    let title = format!(
-        "model {}, {} current{}",
-        spec.model.name(),
-        spec.current.name(),
-        if spec.current == CurrentKind::Square {
-            format!(" (duty {})", spec.duty)
-        } else {
-            String::new()
-        }
-    );
-    let base = MapFigure {
-        title: format!("Periodicity: {title}"),
-        x_label: "f (Hz)".into(),
-        y_label: "I_m (A)".into(),
-        x_range: (spec.f.min, spec.f.max),
-        y_range: (spec.im.min, spec.im.max),
-        key: Key::Legend(
-            label_legend()
-                .into_iter()
-                .map(|(c, s)| (c, s.to_string()))
-                .collect(),
-        ),
-    };
+    let frame = Frame::of(spec);
     match &ensemble {
-        Some((modes, confidences, _)) if k > 1 => {
-            let marked: Vec<bool> = confidences.iter().map(|&c| c < min_confidence).collect();
-            let mode_grid = ColorGrid::from_values(rows, cols, modes, label_color);
-            let mut fig = base.clone();
-            fig.title = format!("Most frequent label of {k} runs: {title}");
-            if let Key::Legend(entries) = &mut fig.key {
-                entries.push(([255, 255, 255], format!("confidence < {min_confidence}")));
-            }
-            write_figure_marked(&dir.join("figure.png"), &fig, &mode_grid, &marked)?;
-        }
-        _ => write_figure(&dir.join("figure.png"), &base, &grid)?,
+        Some((modes, confidences, _)) if k > 1 => figures::periodicity(
+            &dir.join("figure.png"),
+            &frame,
+            modes,
+            Some(Uncertain {
+                members: k,
+                min_confidence,
+                confidences,
+            }),
+            None,
+        )?,
+        _ => figures::periodicity(&dir.join("figure.png"), &frame, &labels, None, None)?,
     }
-    drop(grid);
+    drop(labels);
     if let Some((_, confidences, _)) = &ensemble {
-        write_range(
-            dir,
-            "confidence.png",
-            &base,
-            (rows, cols),
-            confidences,
-            (0.0, 1.0),
-            &format!("Confidence (share of {k} runs with the mode)"),
-            "confidence",
-        )?;
+        figures::confidence(&dir.join("confidence.png"), &frame, confidences, k, None)?;
     }
     let ensemble = ensemble.map(|(_, _, s)| s);
     let periods: Vec<f64> = periods.into_iter().map(f64::from).collect();
-    write_continuous(
-        dir,
-        "periods.png",
-        &base,
-        rows,
-        cols,
+    figures::continuous(
+        &dir.join("periods.png"),
+        &frame,
         &periods,
-        "Periods integrated",
-        "periods",
+        figures::finite_range(&periods),
+        ("Periods integrated", "periods"),
+        None,
     )?;
     if plan.lyapunov {
-        write_continuous(
-            dir,
-            "lyapunov.png",
-            &base,
-            rows,
-            cols,
-            &lyapunov,
-            "Largest Lyapunov exponent",
-            "λ (1/s)",
-        )?;
+        figures::lyapunov(&dir.join("lyapunov.png"), &frame, &lyapunov, None)?;
     }
 
     let mut settings = settings;
@@ -423,56 +382,6 @@ pub fn write_outputs(
         }),
     )?;
     Ok(summary)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn write_continuous(
-    dir: &Path,
-    name: &str,
-    base: &MapFigure,
-    rows: usize,
-    cols: usize,
-    values: &[f64],
-    what: &str,
-    unit: &str,
-) -> Result<()> {
-    let (lo, hi) = values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    let (lo, hi) = if lo.is_finite() {
-        (lo, if hi > lo { hi } else { lo + 1.0 })
-    } else {
-        (0.0, 1.0)
-    };
-    write_range(dir, name, base, (rows, cols), values, (lo, hi), what, unit)
-}
-
-/// A continuous map figure with a colour bar over `(lo, hi)`.
-#[allow(clippy::too_many_arguments)]
-fn write_range(
-    dir: &Path,
-    name: &str,
-    base: &MapFigure,
-    (rows, cols): (usize, usize),
-    values: &[f64],
-    (lo, hi): (f64, f64),
-    what: &str,
-    unit: &str,
-) -> Result<()> {
-    let grid = ColorGrid::from_values(rows, cols, values, |v| viridis((v - lo) / (hi - lo)));
-    let fig = MapFigure {
-        title: format!("{what}: {}", base.title.trim_start_matches("Periodicity: ")),
-        key: Key::ColorBar {
-            min: lo,
-            max: hi,
-            label: unit.to_string(),
-        },
-        ..base.clone()
-    };
-    write_figure(&dir.join(name), &fig, &grid)
 }
 
 /// The square current's duty as integrated: N varies with f, so the least and greatest

@@ -1,0 +1,51 @@
+//! `magpend overlay`: bifurcation curves drawn over an existing map's figures.
+
+use crate::products::overlay;
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `magpend overlay`.
+#[derive(Args, Debug)]
+pub struct OverlayCmd {
+    /// The map directory (written by `magpend map` or `magpend merge`).
+    #[arg(value_name = "MAPDIR")]
+    map: PathBuf,
+    /// The curves (curves.json written by `magpend curves`), in the map's (f in Hz, I_m in A)
+    /// plane.
+    #[arg(value_name = "CURVES")]
+    curves: PathBuf,
+    /// Output directory: figure.png and, where the map has them, lyapunov.png, floquet.png and
+    /// confidence.png with the curves drawn on top (fold solid, period doubling dashed,
+    /// Neimark-Sacker dotted), and overlay.json (settings, and the share of the map's P1|P2 and
+    /// P2|P4 boundary cell pairs within 1.5 cells of a period-doubling curve).
+    #[arg(long, value_name = "DIR", default_value = "out-overlay")]
+    out: PathBuf,
+    /// Replace what --out holds if another product (or another run) wrote it: its files are
+    /// removed first. A non-empty folder that magpend did not write is refused even so.
+    #[arg(long)]
+    force: bool,
+}
+
+impl OverlayCmd {
+    /// Draws the curves over the map's figures into `--out` and prints the agreement.
+    pub fn run(&self) -> Result<()> {
+        if self.out == self.map {
+            anyhow::bail!(
+                "--out {} is the map directory: expected another folder (or draw the curves while mapping with `map --overlay`)",
+                self.out.display()
+            );
+        }
+        let out = crate::io::outdir::claim(&self.out, "overlay", self.force)?;
+        let report = overlay::run(&self.map, &self.curves, &self.out)?;
+        out.finish()?;
+        eprintln!(
+            "{} curves over {}: {}",
+            report.curves,
+            report.figures.join(", "),
+            report.agreement.line()
+        );
+        println!("wrote {}", self.out.display());
+        Ok(())
+    }
+}
