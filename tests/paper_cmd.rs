@@ -19,7 +19,7 @@ fn paper_quick_writes_every_listed_figure_and_the_index() {
     let index = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
     let figures = [
         "fig02", "fig03", "fig04", "fig05", "fig06a", "fig07a", "fig06", "fig07", "fig08", "fig16",
-        "fig17", "fig19", "fig20",
+        "fig16a-curves", "fig17", "fig19", "fig20",
     ];
     for fig in figures {
         let caption = std::fs::read_to_string(dir.path().join(format!("{fig}.txt"))).unwrap();

@@ -36,6 +36,10 @@ fn panel(name: &str, args: &str, file: &'static str) -> Panel {
     }
 }
 
+/// In a panel's arguments, the folder of the panels' run directories (`runs/`): a panel made from
+/// another panel's outputs names them `{runs}/NAME/...`; panels run in order.
+pub const RUNS: &str = "{runs}";
+
 /// Runs per cell of the full Figs 16/17 maps (their uncertain cells hatched).
 pub const FULL_ENSEMBLE: u32 = 8;
 
@@ -124,6 +128,15 @@ pub fn figures(full: bool, backend: &str) -> Vec<Figure> {
             ],
         },
         Figure {
+            id: "fig16a-curves",
+            caption: "Not in the paper: the plane of Fig 16a with the period-doubling curves that bound its period-1 tongue, traced in (f, I_m) by two-parameter continuation from the period doublings that `continue` finds along f at I_m = 1.5 A, and drawn over the map (period doubling dashed; folds, where there are any, solid).",
+            panels: vec![
+                panel("fig16a-curves-continue", "continue --axis f:2:4 --im 1.5 --from 0.1,0 --start 3.3", "branch.png"),
+                panel("fig16a-curves-trace", "curves --from {runs}/fig16a-curves-continue/bifurcations.json --box 0.2:10:0:5 --quiet", "curves.png"),
+                panel("fig16a-curves", "overlay {runs}/fig16-a {runs}/fig16a-curves-trace/curves.json", "figure.png"),
+            ],
+        },
+        Figure {
             id: "fig17",
             caption: "Two-parameter bifurcation diagram in the plane (f, I_m) with a square current source, obtained using the first model (a) and the second model (b).",
             panels: vec![
@@ -184,12 +197,22 @@ pub fn run(
         let mut caption = format!("{}: {}\n", fig.id, fig.caption);
         for p in &fig.panels {
             let dir = work.join(&p.name);
-            run_panel(&p.args, &dir)
-                .with_context(|| format!("{} (magpend {})", p.name, p.args.join(" ")))?;
+            // A panel made from another panel's run names it as {runs}/NAME.
+            let args: Vec<String> = p
+                .args
+                .iter()
+                .map(|a| a.replace(RUNS, &work.display().to_string()))
+                .collect();
+            run_panel(&args, &dir)
+                .with_context(|| format!("{} (magpend {})", p.name, args.join(" ")))?;
             let png = format!("{}.png", p.name);
             std::fs::copy(dir.join(p.file), out.join(&png))
                 .with_context(|| format!("copying {} of {}", p.file, p.name))?;
-            let command = format!("magpend {} --out runs/{}", p.args.join(" "), p.name);
+            let command = format!(
+                "magpend {} --out runs/{}",
+                p.args.join(" ").replace(RUNS, "runs"),
+                p.name
+            );
             writeln!(caption, "{png}: {command}")?;
             writeln!(html, "<figure style=\"display:inline-block;width:49%;margin:0\"><img src=\"{png}\" style=\"max-width:100%\"><figcaption><code>{}</code></figcaption></figure>", escape(&command))?;
         }
