@@ -36,7 +36,11 @@ impl OverlayCmd {
                 self.out.display()
             );
         }
-        let out = crate::io::outdir::claim(&self.out, "overlay", self.force)?;
+        let settings = serde_json::json!({
+            "map": self.map.display().to_string(),
+            "curves": self.curves.display().to_string(),
+        });
+        let out = crate::io::outdir::claim_run(&self.out, "overlay", &settings, self.force)?;
         let report = overlay::run(&self.map, &self.curves, &self.out)?;
         out.finish()?;
         eprintln!(
