@@ -72,6 +72,11 @@ pub enum Event<'a> {
         /// Whether the records were read from the store rather than computed.
         resumed: bool,
     },
+    /// A stage of a long computation finished (e.g. a bifurcation curve traced): one line.
+    Note {
+        /// The line.
+        text: &'a str,
+    },
 }
 
 /// An observer that counts progress and ignores events (tests, quiet library calls).

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod common;
 pub mod continue_cmd;
 pub mod convert;
+pub mod curves;
 pub mod devices;
 pub mod explain;
 pub mod explore;
@@ -56,6 +57,11 @@ enum Command {
     /// Neimark–Sacker and branch points, branch switching, a sweep's jumps explained: branch.csv,
     /// bifurcations.json, branch.png.
     Continue(continue_cmd::ContinueCmd),
+    /// Curves of folds, period doublings and Neimark–Sacker points in the (f, I_m) plane
+    /// (two-parameter continuation) from `continue`'s bifurcations.json or a map's label
+    /// boundaries, with cusps, fold–flip points and resonances: curves.json, curves.csv,
+    /// curves.png, meta.json.
+    Curves(curves::CurvesCmd),
     /// Torque shapes, equilibria with eigenvalues, potentials and barriers at constant current:
     /// CSV tables, torque.png, equilibria.png, eigenvalues.png, potential.png, meta.json.
     Statics(statics::StaticsCmd),
@@ -97,6 +103,7 @@ impl Cli {
             Command::Simulate(c) => c.run(),
             Command::Orbit(c) => c.run(),
             Command::Continue(c) => c.run(),
+            Command::Curves(c) => c.run(),
             Command::Params(c) => c.run(),
             Command::Statics(c) => c.run(),
             Command::Hb(c) => c.run(),

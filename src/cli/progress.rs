@@ -24,6 +24,7 @@ pub fn event_line(event: &Event<'_>) -> Option<String> {
             engine,
             error,
         } => format!("warning: tile {tile} failed on {engine} ({error}): retrying once"),
+        Event::Note { text } => format!("magpend: {text}"),
         _ => return None,
     })
 }

@@ -14,6 +14,8 @@
 //! - [`branch`]: periodic-orbit branches in I_m or f and their bifurcation points;
 //! - [`switching`]: onto the period-2p branch at a period doubling, and cascades;
 //! - [`jumps`]: which bifurcation (or basin escape) explains each jump of a brute-force sweep;
+//! - [`curve`]: curves of folds, period doublings and Neimark–Sacker points in the (f, I_m)
+//!   plane (two-parameter continuation), seeded from `continue` or from a map's boundaries;
 //! - [`cells`]: Floquet multipliers of a map's periodic cells; [`exact`]: exact amplitude curves
 //!   for the harmonic-balance figures;
 //! - [`outputs`]: orbit.json, branch.csv, bifurcations.json and the figures;
@@ -24,6 +26,7 @@ pub mod cells;
 pub mod command;
 pub mod continuation;
 pub mod continue_outputs;
+pub mod curve;
 pub mod error;
 pub mod exact;
 pub mod floquet;
