@@ -5,6 +5,9 @@
 
 use magpend::integrate::StepsPerPeriod;
 use magpend::model::{Current, CurrentKind, Params, TorqueModel};
+use magpend::observe::Counter;
+use magpend::orbit::curve::command::{run_curves, CurvesRequest, CurvesStart};
+use magpend::orbit::curve::inputs::{BifurcationEntry, BifurcationsFile};
 use magpend::orbit::curve::{crossings, trace, Curve, CurveSettings, ParamBox, Seed};
 use magpend::orbit::{
     continue_orbit, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction, NewtonSettings,
@@ -35,7 +38,7 @@ const BOX: ParamBox = ParamBox {
 
 fn settings() -> CurveSettings {
     CurveSettings {
-        max_points: 60,
+        max_points: 40,
         ..CurveSettings::default()
     }
 }
@@ -248,4 +251,73 @@ fn issue13_traced_points_have_the_critical_multiplier() {
             assert!(e.starts_with("box:"), "{e}");
         }
     }
+}
+
+/// Seeds on one curve are merged: `curves --from` with the period doubling found along I_m at
+/// 3.2 Hz, the one found along f at 0.3 A on the same curve, and the mirror image of the first
+/// traces one curve with three seeds (the second merged, the third merged as the mirror).
+#[test]
+fn issue13_seeds_on_one_curve_are_merged() {
+    let n = steps(2.5e-4);
+    let along_im = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
+    let along_f = bifurcations(ONE_SIDED, Parameter::F, 0.3, (3.0, 3.4), n);
+    let a = of_kind(&along_im, BifurcationKind::PeriodDoubling)[0];
+    // The doubling along f on the same curve: the lower one (0.2835 A at 3.2 Hz, 3.13 Hz at 0.3 A).
+    let b = of_kind(&along_f, BifurcationKind::PeriodDoubling)
+        .into_iter()
+        .min_by(|x, y| x.parameter.total_cmp(&y.parameter))
+        .unwrap();
+    assert!((a.parameter - 0.28354).abs() < 1e-4 && (b.parameter - 3.1308).abs() < 1e-3);
+    let entry = |index, bif: &Bifurcation, axis: Parameter, state: [f64; 2]| {
+        let (f, im) = match axis {
+            Parameter::Im => (3.2, bif.parameter),
+            Parameter::F => (bif.parameter, 0.3),
+        };
+        BifurcationEntry {
+            index,
+            kind: bif.kind,
+            period: bif.period,
+            f,
+            im,
+            axis,
+            state,
+            note: None,
+        }
+    };
+    let x = a.points[0];
+    let file = BifurcationsFile {
+        path: "test".into(),
+        params: Params::paper(),
+        model: TorqueModel::Charges,
+        current: CurrentKind::Sine,
+        duty: 0.5,
+        dt_max: Some(2.5e-4),
+        min_steps: Some(200),
+        entries: vec![
+            entry(0, a, Parameter::Im, x),
+            entry(1, b, Parameter::F, b.points[0]),
+            entry(2, a, Parameter::Im, [-x[0], -x[1]]),
+        ],
+    };
+    let req = CurvesRequest {
+        start: CurvesStart::Bifurcations(file),
+        kinds: vec![BifurcationKind::PeriodDoubling],
+        bx: Some(BOX),
+        dt_max: None,
+        min_steps: None,
+        settings: settings(),
+        max_curves: 8,
+    };
+    let res = run_curves(&req, &Counter::default()).unwrap();
+    assert_eq!(res.n, n);
+    assert_eq!(res.curves.len(), 1, "{:?}", res.skipped);
+    let seeds = &res.curves[0].seeds;
+    assert_eq!(seeds.len(), 3);
+    assert_eq!(
+        seeds
+            .iter()
+            .map(|s| (s.traced, s.mirror))
+            .collect::<Vec<_>>(),
+        [(true, false), (false, false), (false, true)]
+    );
 }

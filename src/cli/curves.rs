@@ -69,12 +69,7 @@ pub fn param_box(s: &str) -> Result<ParamBox, String> {
 pub struct CurvesCmd {
     /// Seeds: the bifurcations.json of `magpend continue` (or its directory); the model, current,
     /// parameter set and step settings are the file's.
-    #[arg(
-        long,
-        value_name = "BIFURCATIONS.JSON",
-        conflicts_with = "seed_from",
-        required_unless_present = "seed_from"
-    )]
+    #[arg(long, value_name = "BIFURCATIONS.JSON", conflicts_with = "seed_from")]
     from: Option<PathBuf>,
     /// Seeds from a `magpend map` directory: every pair of adjacent cells labelled p and 2p (or p
     /// and chaotic) is located by continuing the p-cell's orbit (Newton from its final state)
