@@ -168,6 +168,11 @@ impl CodimOne {
         Ok(dm)
     }
 
+    /// The state part (rad, rad/s) of a tangent in scaled coordinates.
+    pub fn state_tangent(&self, tangent: &DVector<f64>) -> [f64; 2] {
+        [tangent[0] * self.scale[0], tangent[1] * self.scale[1]]
+    }
+
     /// The closed-loop test: the signed distance from the start's hyperplane near the start's
     /// normal line, its absolute value elsewhere (so only a return near the start changes sign).
     fn closing_test(&self, u: &DVector<f64>) -> f64 {
@@ -234,9 +239,9 @@ impl Residual for CodimOne {
         })
     }
 
-    fn tests(&self, u: &DVector<f64>, _tangent: &DVector<f64>, aux: &CurveAux) -> Vec<f64> {
+    fn tests(&self, u: &DVector<f64>, tangent: &DVector<f64>, aux: &CurveAux) -> Vec<f64> {
         let mut t = vec![self.closing_test(u)];
-        t.extend(codim2::tests(self.kind, aux));
+        t.extend(codim2::tests(self.kind, aux, self.state_tangent(tangent)));
         t
     }
 

@@ -221,16 +221,18 @@ fn to_point(p: &continuation::Point<CurveAux>, s: f64) -> CurvePoint {
 /// the arclength of a backward run).
 fn points_of(
     run: &Run<CurveAux>,
-    kind: BifurcationKind,
+    problem: &CodimOne,
     sign: f64,
 ) -> Vec<(CurvePoint, Option<Codim2Kind>)> {
+    let kind = problem.kind;
     let mut out: Vec<(CurvePoint, Option<Codim2Kind>)> = run
         .points
         .iter()
         .map(|p| (to_point(p, sign * p.s), None))
         .collect();
     for e in run.events.iter().filter(|e| e.test > 0) {
-        let Some(k) = codim2::confirm(kind, e.test - 1, &e.point.aux) else {
+        let x = problem.state_tangent(&e.point.tangent);
+        let Some(k) = codim2::confirm(kind, e.test - 1, &e.point.aux, x) else {
             continue;
         };
         if e.stop.is_some() {
@@ -316,17 +318,14 @@ pub fn trace(seed: &Seed, bx: &ParamBox, s: &CurveSettings) -> Result<Curve, Orb
     let closed = matches!(&up.end, End::Stopped(r) if r == CLOSED);
     let (points, ends) = if closed {
         (
-            points_of(&up, seed.kind, 1.0),
+            points_of(&up, &problem, 1.0),
             [CLOSED.to_string(), CLOSED.to_string()],
         )
     } else {
         let down = continuation::run(&problem, &u, &-&dir, None, &settings)?;
-        let mut all: Vec<_> = points_of(&down, seed.kind, -1.0)
-            .into_iter()
-            .rev()
-            .collect();
+        let mut all: Vec<_> = points_of(&down, &problem, -1.0).into_iter().rev().collect();
         all.pop();
-        all.extend(points_of(&up, seed.kind, 1.0));
+        all.extend(points_of(&up, &problem, 1.0));
         (all, [end_text(&down.end), end_text(&up.end)])
     };
     let codim2 = points
