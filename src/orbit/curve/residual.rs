@@ -3,11 +3,12 @@
 //! (det(M − I) for a fold, det(M + I) for a period doubling, det M − 1 for a Neimark–Sacker
 //! point), N steps per period fixed.
 //!
+//! The last equation is φ(M)/(1 + ‖M‖²_F) (same zeros; its round-off stays ~ε when M is large).
 //! The first two Jacobian rows are [M − I | ∂P^p/∂f | ∂P^p/∂I_m] from the variational equations.
-//! The last, ∂φ/∂u = tr(adj(M ∓ I) ∂M/∂u_j), needs ∂M/∂u: central differences of the monodromy
-//! (eight more flows, run in parallel). Only the Jacobian carries that truncation error
-//! (relative ~ h², h = `fd_step` × the unknown's scale), so Newton's convergence slows at most
-//! slightly, and the solution's accuracy is that of the residual, which is exact. The same ∂M/∂x
+//! The last, from ∂φ/∂u = tr(adj(M ∓ I) ∂M/∂u_j), needs ∂M/∂u: central differences of the
+//! monodromy (eight more flows, run in parallel). Only the Jacobian carries their error (truncation
+//! ~ h², round-off ~ ε/h relative, h = `fd_step` × the unknown's scale), so at most Newton's
+//! convergence slows, and the solution's accuracy is that of the residual, which is exact. The same ∂M/∂x
 //! gives the fold's quadratic normal-form coefficient (the cusp test, [`super::codim2`]).
 
 use super::super::continuation::{Evaluation, Point, Residual};
@@ -210,9 +211,17 @@ impl Residual for CodimOne {
         self.count(1);
         let dm = self.monodromy_derivatives(u)?;
         let m = fl.m;
-        let g = [0, 1, 2, 3].map(|j| self.dphi(&m, &dm[j]));
+        // φ/(1 + ‖M‖²): the same zeros, with a round-off of the order of ε whatever ‖M‖ (the
+        // products in det(M ∓ I) are of the order of ‖M‖²; strongly non-normal monodromies
+        // of unstable orbits have entries of hundreds).
+        let scale = 1.0 + m.norm_squared();
+        let phi = self.phi(&m);
+        let g = [0, 1, 2, 3].map(|j| {
+            let d_scale = 2.0 * m.component_mul(&dm[j]).sum();
+            (self.dphi(&m, &dm[j]) - phi * d_scale / scale) / scale
+        });
         Ok(Evaluation {
-            value: DVector::from_column_slice(&[fl.x[0] - u[0], fl.x[1] - u[1], self.phi(&m)]),
+            value: DVector::from_column_slice(&[fl.x[0] - u[0], fl.x[1] - u[1], phi / scale]),
             jacobian: DMatrix::from_row_slice(
                 3,
                 4,

@@ -58,7 +58,7 @@ impl Default for CurveSettings {
             max_turn: 0.3,
             locate_tol: 1e-8,
             max_locate: 60,
-            fd_step: 1e-5,
+            fd_step: 1e-6,
         }
     }
 }
