@@ -300,7 +300,7 @@ fn issue13_seeds_on_one_curve_are_merged() {
         ],
     };
     let req = CurvesRequest {
-        start: CurvesStart::Bifurcations(file),
+        start: CurvesStart::Bifurcations(Box::new(file)),
         kinds: vec![BifurcationKind::PeriodDoubling],
         bx: Some(BOX),
         dt_max: None,

@@ -125,7 +125,7 @@ impl CurvesCmd {
             (Some(path), _) => {
                 let file = read_bifurcations(path)?;
                 let params = file.params.clone();
-                (CurvesStart::Bifurcations(file), params, path)
+                (CurvesStart::Bifurcations(Box::new(file)), params, path)
             }
             (None, Some(dir)) => {
                 let cells = read_map(dir)?;

@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 #[derive(Clone, Debug, PartialEq)]
 pub enum CurvesStart {
     /// The bifurcation points of a `magpend continue` run.
-    Bifurcations(BifurcationsFile),
+    Bifurcations(Box<BifurcationsFile>),
     /// The label boundaries of a map.
     Map(Box<MapCells>),
 }
