@@ -75,6 +75,11 @@ pub enum Event<'a> {
     /// Every tile of the run is done (computed or found); what follows writes the outputs, and
     /// the stop request is no longer asked.
     TilesFinished,
+    /// A stage of a long computation finished (e.g. a bifurcation curve traced): one line.
+    Note {
+        /// The line.
+        text: &'a str,
+    },
 }
 
 /// An observer that counts progress and ignores events (tests, quiet library calls).
