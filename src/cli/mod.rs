@@ -74,7 +74,8 @@ enum Command {
     Hb(hb::HbCmd),
     /// Convert between the models' constants, (a, b) <-> (sigma, epsilon), and to (r, Q) (eq. 8).
     Convert(convert::ConvertCmd),
-    /// Regenerate the paper's figures (2–8, 16, 17, 19, 20) with captions and an index.html.
+    /// Regenerate the paper's figures (2–8, 16, 17, 19, 20, and Fig 16a with its bifurcation curves)
+    /// with captions and an index.html.
     Paper(paper::PaperCmd),
     /// Print the parameter set in use with the derived σ, ε and natural frequency.
     Params(params_cmd::ParamsCmd),

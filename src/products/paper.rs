@@ -132,7 +132,7 @@ pub fn figures(full: bool, backend: &str) -> Vec<Figure> {
             caption: "Not in the paper: the plane of Fig 16a with the period-doubling curves that bound its period-1 tongue, traced in (f, I_m) by two-parameter continuation from the period doublings that `continue` finds along f at I_m = 1.5 A, and drawn over the map (period doubling dashed; folds, where there are any, solid).",
             panels: vec![
                 panel("fig16a-curves-continue", "continue --axis f:2:4 --im 1.5 --from 0.1,0 --start 3.3", "branch.png"),
-                panel("fig16a-curves-trace", "curves --from {runs}/fig16a-curves-continue/bifurcations.json --box 0.2:10:0:5 --quiet", "curves.png"),
+                panel("fig16a-curves-trace", "curves --from {runs}/fig16a-curves-continue/bifurcations.json --box 2:4:0:2 --max-points 300 --quiet", "curves.png"),
                 panel("fig16a-curves", "overlay {runs}/fig16-a {runs}/fig16a-curves-trace/curves.json", "figure.png"),
             ],
         },
