@@ -157,10 +157,20 @@ pub fn continuous(
         },
         ..frame.base()
     };
+    write_over(path, &fig, &grid, overlay)
+}
+
+/// Writes a figure without marked cells, with `overlay`'s curves on top.
+fn write_over(
+    path: &Path,
+    fig: &MapFigure,
+    grid: &ColorGrid,
+    overlay: Option<&Overlay>,
+) -> Result<()> {
     write_layers(
         path,
-        &fig,
-        &grid,
+        fig,
+        grid,
         Layers {
             marked: None,
             overlay,
@@ -248,13 +258,5 @@ pub fn floquet(
         },
         ..frame.base()
     };
-    write_layers(
-        path,
-        &fig,
-        &grid,
-        Layers {
-            marked: None,
-            overlay,
-        },
-    )
+    write_over(path, &fig, &grid, overlay)
 }
