@@ -7,6 +7,7 @@ use magpend::engine::{run_job, Counter};
 use magpend::integrate::StepsPerPeriod;
 use magpend::job::{Instance, Job, Plan};
 use magpend::model::{Current, CurrentKind, Params, TorqueModel};
+use magpend::orbit::monodromy::flow_with_derivatives;
 use magpend::orbit::shooting::{settle, shoot_least};
 use magpend::orbit::{flow, shoot, NewtonSettings, OrbitError, Parameter, Strobe};
 use magpend::trajectory::{simulate, TrajectorySpec};
@@ -240,6 +241,83 @@ fn monodromy_and_parameter_derivatives_match_finite_differences() {
                 h,
             );
             check(axis.name(), exact, fd);
+        }
+    }
+}
+
+/// Invariant: the derivatives of M in (θ, ω, f, I_m) from the dual-number run are those of the
+/// discrete map (central differences of `flow`'s M agree to 1e-5 relative), its M and state are
+/// `flow`'s, and det M as the product of the steps' determinants equals det of M's entries where
+/// those are small enough to give it (1e-11).
+#[test]
+fn monodromy_derivatives_from_dual_numbers_match_finite_differences() {
+    let cases = [
+        (
+            TorqueModel::Charges,
+            CurrentKind::Sine,
+            3.2,
+            0.8,
+            [0.491, -6.156],
+        ),
+        (
+            TorqueModel::Charges,
+            CurrentKind::Square,
+            3.2,
+            0.17,
+            [-0.196, 2.342],
+        ),
+        (
+            TorqueModel::Fitted,
+            CurrentKind::Sine,
+            3.2,
+            0.2,
+            [0.3, -4.0],
+        ),
+        (
+            TorqueModel::Fitted,
+            CurrentKind::Square,
+            2.0,
+            0.5,
+            [0.1, 1.0],
+        ),
+    ];
+    for (model, kind, f, im, x) in cases {
+        let m = map(model, kind, f, im);
+        let p = 2;
+        let fl = flow(&m, x, p).unwrap();
+        let (fd_flow, dm, ddet) = flow_with_derivatives(&m, x, p).unwrap();
+        assert!(dist(fd_flow.x, fl.x) < 1e-12);
+        assert!((fd_flow.m - fl.m).norm() < 1e-9 * fl.m.norm());
+        assert!(
+            (fl.det - fl.m.determinant()).abs() < 1e-11 * (1.0 + fl.m.norm_squared()),
+            "{model:?} {kind:?}: det {} vs {}",
+            fl.det,
+            fl.m.determinant()
+        );
+        let at = |j: usize, h: f64| {
+            let (mut xs, mut ms) = (x, m.clone());
+            match j {
+                0 | 1 => xs[j] += h,
+                2 => ms = m.with(Parameter::F, f + h),
+                _ => ms = m.with(Parameter::Im, im + h),
+            }
+            flow(&ms, xs, p).unwrap()
+        };
+        for (j, h) in [(0, 1e-6), (1, 1e-5), (2, 1e-6), (3, 1e-6)] {
+            let (a, b) = (at(j, h), at(j, -h));
+            let fd = (a.m - b.m) / (2.0 * h);
+            let err = (dm[j] - fd).norm() / dm[j].norm().max(1e-300);
+            assert!(
+                err < 1e-5,
+                "{model:?} {kind:?} dM/du{j}: {} vs {fd} ({err:.1e})",
+                dm[j]
+            );
+            let fd_det = (a.det - b.det) / (2.0 * h);
+            assert!(
+                (ddet[j] - fd_det).abs() < 1e-5 * (ddet[j].abs() + fl.det.abs()),
+                "{model:?} {kind:?} d det/du{j}: {} vs {fd_det}",
+                ddet[j]
+            );
         }
     }
 }

@@ -75,9 +75,22 @@ impl Floquet {
 /// discriminant is formed as ((a − d)/2)² + bc, and the smaller real root as det/μ1.
 pub fn eigenvalues(m: &Matrix2<f64>) -> [Multiplier; 2] {
     let (a, b, c, d) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
-    let half_tr = 0.5 * (a + d);
-    let disc = (0.5 * (a - d)).powi(2) + b * c;
-    let det = a * d - b * c;
+    roots(
+        0.5 * (a + d),
+        (0.5 * (a - d)).powi(2) + b * c,
+        a * d - b * c,
+    )
+}
+
+/// The eigenvalues of a 2×2 matrix with trace `tr` and determinant `det` (as [`eigenvalues`]),
+/// for a determinant known more accurately than the entries give it.
+pub fn eigenvalues_of(tr: f64, det: f64) -> [Multiplier; 2] {
+    let half_tr = 0.5 * tr;
+    roots(half_tr, half_tr * half_tr - det, det)
+}
+
+/// The roots of μ² − 2 half_tr μ + det, `disc` = half_tr² − det, largest modulus first.
+fn roots(half_tr: f64, disc: f64, det: f64) -> [Multiplier; 2] {
     if disc >= 0.0 {
         let root = disc.sqrt();
         let mu1 = if half_tr >= 0.0 {

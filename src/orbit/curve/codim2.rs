@@ -180,6 +180,7 @@ mod tests {
     fn aux(m: Matrix2<f64>, dm_theta: Matrix2<f64>) -> CurveAux {
         CurveAux {
             m,
+            det: m.determinant(),
             dm: [
                 dm_theta,
                 Matrix2::zeros(),

@@ -3,23 +3,23 @@
 //! (det(M − I) for a fold, det(M + I) for a period doubling, det M − 1 for a Neimark–Sacker
 //! point), N steps per period fixed.
 //!
-//! The last equation is φ(M)/(1 + ‖M‖²_F) (same zeros; its round-off stays ~ε when M is large).
+//! The last equation is φ(M) itself: its size is |μ_c ∓ 1| times |μ_other ∓ 1|, so a small residual
+//! means a critical multiplier close to ±1 however large M's entries are.
 //! The first two Jacobian rows are [M − I | ∂P^p/∂f | ∂P^p/∂I_m] from the variational equations.
-//! The last, from ∂φ/∂u = tr(adj(M ∓ I) ∂M/∂u_j), needs ∂M/∂u: central differences of the
-//! monodromy (eight more flows, run in parallel). Only the Jacobian carries their error (truncation
-//! ~ h², round-off ~ ε/h relative, h = `fd_step` × the unknown's scale), so at most Newton's
-//! convergence slows, and the solution's accuracy is that of the residual, which is exact. The same ∂M/∂x
-//! gives the fold's quadratic normal-form coefficient (the cusp test, [`super::codim2`]).
+//! The last, ∂φ/∂u_j = ∓tr ∂M/∂u_j + ∂det M/∂u_j, needs ∂M/∂u: the same RK4 run on dual numbers
+//! gives it exactly for the discrete map ([`flow_with_derivatives`]), so Newton converges
+//! quadratically. (Central differences of M, whose entries reach 10^3–10^5 and curve strongly, had a
+//! 2 % error in this row: the corrector went linear and the curve crawled.) The same ∂M/∂x gives the
+//! fold's quadratic normal-form coefficient (the cusp test, [`super::codim2`]).
 
 use super::super::continuation::{Evaluation, Point, Residual};
 use super::super::error::OrbitError;
-use super::super::monodromy::flow;
+use super::super::monodromy::flow_with_derivatives;
 use super::super::shooting::least_period_of;
 use super::super::strobe::{Parameter, Strobe};
 use super::super::BifurcationKind;
 use super::codim2;
 use nalgebra::{DMatrix, DVector, Matrix2};
-use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Index of the unknown f in u.
@@ -32,7 +32,9 @@ pub const U_IM: usize = 3;
 pub struct CurveAux {
     /// The monodromy matrix M = ∂P^p/∂x.
     pub m: Matrix2<f64>,
-    /// ∂M/∂θ, ∂M/∂ω, ∂M/∂f, ∂M/∂I_m (central differences).
+    /// det M, accurate where M's entries are large ([`super::super::monodromy::Flow::det`]).
+    pub det: f64,
+    /// ∂M/∂θ, ∂M/∂ω, ∂M/∂f, ∂M/∂I_m (exact for the discrete map).
     pub dm: [Matrix2<f64>; 4],
     /// The p Poincaré points (filled for accepted and located points).
     pub cycle: Vec<[f64; 2]>,
@@ -64,8 +66,6 @@ pub struct CodimOne {
     pub kind: BifurcationKind,
     /// The period p.
     pub period: usize,
-    /// Central-difference step of ∂M/∂u, relative to each unknown's scale.
-    pub fd_step: f64,
     /// Scales of the unknowns (θ, ω, f, I_m), as the driver's.
     pub scale: [f64; 4],
     /// Points closer than this are the same (least-period check), rad and rad/s.
@@ -83,7 +83,6 @@ impl CodimOne {
         map: Strobe,
         kind: BifurcationKind,
         period: usize,
-        fd_step: f64,
         same_point: f64,
     ) -> Result<Self, OrbitError> {
         if kind == BifurcationKind::BranchPoint {
@@ -101,7 +100,6 @@ impl CodimOne {
             map,
             kind,
             period,
-            fd_step,
             scale,
             same_point,
             closing: None,
@@ -116,57 +114,28 @@ impl CodimOne {
             .with(Parameter::Im, u[U_IM])
     }
 
-    /// The kind's test function of M.
-    pub fn phi(&self, m: &Matrix2<f64>) -> f64 {
-        let s = match self.kind {
-            BifurcationKind::PeriodDoubling => -1.0,
-            _ => 1.0,
-        };
+    /// The kind's test function of M given tr M and det M: det(M ∓ I) = 1 ∓ tr M + det M, or
+    /// det M − 1 (from the accurate det, not from M's entries).
+    pub fn phi(&self, tr: f64, det: f64) -> f64 {
         match self.kind {
-            BifurcationKind::NeimarkSacker => m.determinant() - 1.0,
-            _ => (m[(0, 0)] - s) * (m[(1, 1)] - s) - m[(0, 1)] * m[(1, 0)],
+            BifurcationKind::PeriodDoubling => 1.0 + tr + det,
+            BifurcationKind::NeimarkSacker => det - 1.0,
+            _ => 1.0 - tr + det,
         }
     }
 
-    /// ∂φ/∂u_j given ∂M/∂u_j: the derivative of the determinant, tr(adj(A) ∂A).
-    fn dphi(&self, m: &Matrix2<f64>, dm: &Matrix2<f64>) -> f64 {
-        let s = match self.kind {
-            BifurcationKind::PeriodDoubling => -1.0,
-            BifurcationKind::NeimarkSacker => 0.0,
-            _ => 1.0,
-        };
-        let (a, b, c, d) = (m[(0, 0)] - s, m[(0, 1)], m[(1, 0)], m[(1, 1)] - s);
-        dm[(0, 0)] * d + a * dm[(1, 1)] - dm[(0, 1)] * c - b * dm[(1, 0)]
+    /// ∂φ/∂u_j given ∂M/∂u_j and ∂det M/∂u_j.
+    fn dphi(&self, dm: &Matrix2<f64>, ddet: f64) -> f64 {
+        match self.kind {
+            BifurcationKind::PeriodDoubling => dm.trace() + ddet,
+            BifurcationKind::NeimarkSacker => ddet,
+            _ => -dm.trace() + ddet,
+        }
     }
 
     fn count(&self, flows: u64) {
         let per = self.period as u64 * self.map.n.get() as u64;
         self.steps.fetch_add(flows * per, Ordering::Relaxed);
-    }
-
-    /// ∂M/∂u_j by central differences of the monodromy, all four at once (eight flows in
-    /// parallel).
-    fn monodromy_derivatives(&self, u: &DVector<f64>) -> Result<[Matrix2<f64>; 4], OrbitError> {
-        let jobs: Vec<(usize, f64)> = (0..4).flat_map(|j| [(j, 1.0), (j, -1.0)]).collect();
-        let ms: Vec<Option<Matrix2<f64>>> = jobs
-            .par_iter()
-            .map(|&(j, sign)| {
-                let mut w = u.clone();
-                w[j] += sign * self.fd_step * self.scale[j];
-                let map = self.map_at(&w);
-                map.validate().ok()?;
-                flow(&map, [w[0], w[1]], self.period).map(|fl| fl.m)
-            })
-            .collect();
-        self.count(8);
-        let mut dm = [Matrix2::zeros(); 4];
-        for (j, d) in dm.iter_mut().enumerate() {
-            let (Some(plus), Some(minus)) = (ms[2 * j], ms[2 * j + 1]) else {
-                return Err(OrbitError::Diverged { iteration: 0 });
-            };
-            *d = (plus - minus) / (2.0 * self.fd_step * self.scale[j]);
-        }
-        Ok(dm)
     }
 
     /// The state part (rad, rad/s) of a tangent in scaled coordinates.
@@ -206,22 +175,18 @@ impl Residual for CodimOne {
     fn eval(&self, u: &DVector<f64>) -> Result<Evaluation<CurveAux>, OrbitError> {
         let map = self.map_at(u);
         map.validate()?;
-        let fl =
-            flow(&map, [u[0], u[1]], self.period).ok_or(OrbitError::Diverged { iteration: 0 })?;
+        let (fl, dm, ddet) = flow_with_derivatives(&map, [u[0], u[1]], self.period)
+            .ok_or(OrbitError::Diverged { iteration: 0 })?;
         self.count(1);
-        let dm = self.monodromy_derivatives(u)?;
         let m = fl.m;
-        // φ/(1 + ‖M‖²): the same zeros, with a round-off of the order of ε whatever ‖M‖ (the
-        // products in det(M ∓ I) are of the order of ‖M‖²; strongly non-normal monodromies
-        // of unstable orbits have entries of hundreds).
-        let scale = 1.0 + m.norm_squared();
-        let phi = self.phi(&m);
-        let g = [0, 1, 2, 3].map(|j| {
-            let d_scale = 2.0 * m.component_mul(&dm[j]).sum();
-            (self.dphi(&m, &dm[j]) - phi * d_scale / scale) / scale
-        });
+        // φ itself, not rescaled: it is (μ_c ∓ 1)(μ_other ∓ 1), so |φ| < tol pins the critical
+        // multiplier to about tol (divided by 1 + ‖M‖², a strongly non-normal M with entries of
+        // 10^4 let points 0.07 off the curve pass). From tr M and the product-of-steps det M,
+        // its round-off is ε‖M‖, not the ε‖M‖² of (m00 ∓ 1)(m11 ∓ 1) − m01 m10.
+        let phi = self.phi(m.trace(), fl.det);
+        let g = [0, 1, 2, 3].map(|j| self.dphi(&dm[j], ddet[j]));
         Ok(Evaluation {
-            value: DVector::from_column_slice(&[fl.x[0] - u[0], fl.x[1] - u[1], phi / scale]),
+            value: DVector::from_column_slice(&[fl.x[0] - u[0], fl.x[1] - u[1], phi]),
             jacobian: DMatrix::from_row_slice(
                 3,
                 4,
@@ -242,6 +207,7 @@ impl Residual for CodimOne {
             ),
             aux: CurveAux {
                 m,
+                det: fl.det,
                 dm,
                 cycle: Vec::new(),
             },

@@ -7,7 +7,7 @@
 
 use super::super::continuation::{self, correct, Constraint, End, Run, Settings};
 use super::super::error::OrbitError;
-use super::super::floquet::{eigenvalues, Multiplier};
+use super::super::floquet::{eigenvalues_of, Multiplier};
 use super::super::shooting::NewtonSettings;
 use super::super::strobe::{Parameter, Strobe};
 use super::super::BifurcationKind;
@@ -41,8 +41,6 @@ pub struct CurveSettings {
     pub locate_tol: f64,
     /// Most corrector solves per located point.
     pub max_locate: usize,
-    /// Central-difference step of ∂M/∂u relative to each unknown's scale.
-    pub fd_step: f64,
 }
 
 impl Default for CurveSettings {
@@ -58,7 +56,6 @@ impl Default for CurveSettings {
             max_turn: 0.3,
             locate_tol: 1e-8,
             max_locate: 60,
-            fd_step: 1e-6,
         }
     }
 }
@@ -211,7 +208,7 @@ fn to_point(p: &continuation::Point<CurveAux>, s: f64) -> CurvePoint {
         im: p.u[U_IM],
         theta: p.u[0],
         omega: p.u[1],
-        multipliers: eigenvalues(&p.aux.m),
+        multipliers: eigenvalues_of(p.aux.m.trace(), p.aux.det),
         cycle: p.aux.cycle.clone(),
         s,
     }
@@ -248,12 +245,17 @@ fn points_of(
     out
 }
 
-fn end_text(end: &End) -> String {
-    match end {
+/// Why a run ends; where the orbit stops converging, with ‖M‖ at its last point (single shooting's
+/// round-off grows with it: past ~10^5 det(M ∓ I) is known to ~1e-6 only).
+fn end_text(run: &Run<CurveAux>) -> String {
+    match &run.end {
+        End::StepTooSmall(m) => {
+            let norm = run.points.last().map_or(0.0, |p| p.aux.m.norm());
+            format!("the orbit stops converging ({m}; ‖M‖ = {norm:.1e} at the last point)")
+        }
         End::Bound { unknown, value } if *unknown == U_F => format!("box: f = {value} Hz"),
         End::Bound { value, .. } => format!("box: I_m = {value} A"),
         End::MaxPoints => "the most points per direction".into(),
-        End::StepTooSmall(m) => format!("the orbit stops converging ({m})"),
         End::Stopped(m) => m.clone(),
     }
 }
@@ -281,7 +283,6 @@ pub fn trace(seed: &Seed, bx: &ParamBox, s: &CurveSettings) -> Result<Curve, Orb
         seed.map.clone(),
         seed.kind,
         seed.period,
-        s.fd_step,
         s.newton.same_point,
     )?;
     let settings = driver_settings(&problem, bx, s);
@@ -326,7 +327,7 @@ pub fn trace(seed: &Seed, bx: &ParamBox, s: &CurveSettings) -> Result<Curve, Orb
         let mut all: Vec<_> = points_of(&down, &problem, -1.0).into_iter().rev().collect();
         all.pop();
         all.extend(points_of(&up, &problem, 1.0));
-        (all, [end_text(&down.end), end_text(&up.end)])
+        (all, [end_text(&down), end_text(&up)])
     };
     let codim2 = points
         .iter()
@@ -375,7 +376,6 @@ pub fn crossings(
         curve.map.clone(),
         curve.kind,
         curve.period,
-        s.fd_step,
         s.newton.same_point,
     ) {
         Ok(p) => p,
