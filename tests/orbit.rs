@@ -166,42 +166,45 @@ fn mirror_of_an_orbit_is_an_orbit_with_the_same_multipliers() {
     assert!(dist([-x0[0], -x0[1]], x1) < 1e-10);
 }
 
+/// Orbits of both models and both currents the derivative checks run at: (model, current, f in Hz,
+/// I_m in A, state).
+const DERIVATIVE_CASES: [(TorqueModel, CurrentKind, f64, f64, [f64; 2]); 4] = [
+    (
+        TorqueModel::Charges,
+        CurrentKind::Sine,
+        3.2,
+        0.8,
+        [0.491, -6.156],
+    ),
+    (
+        TorqueModel::Charges,
+        CurrentKind::Square,
+        3.2,
+        0.17,
+        [-0.196, 2.342],
+    ),
+    (
+        TorqueModel::Fitted,
+        CurrentKind::Sine,
+        3.2,
+        0.2,
+        [0.3, -4.0],
+    ),
+    (
+        TorqueModel::Fitted,
+        CurrentKind::Square,
+        2.0,
+        0.5,
+        [0.1, 1.0],
+    ),
+];
+
 /// Invariant: the monodromy matrix and the parameter derivatives from the variational equations
 /// are the derivatives of the discrete map P^p (central differences agree to 1e-6 relative), for
 /// both models and both currents; ∂P/∂f is taken with N fixed.
 #[test]
 fn monodromy_and_parameter_derivatives_match_finite_differences() {
-    let cases = [
-        (
-            TorqueModel::Charges,
-            CurrentKind::Sine,
-            3.2,
-            0.8,
-            [0.491, -6.156],
-        ),
-        (
-            TorqueModel::Charges,
-            CurrentKind::Square,
-            3.2,
-            0.17,
-            [-0.196, 2.342],
-        ),
-        (
-            TorqueModel::Fitted,
-            CurrentKind::Sine,
-            3.2,
-            0.2,
-            [0.3, -4.0],
-        ),
-        (
-            TorqueModel::Fitted,
-            CurrentKind::Square,
-            2.0,
-            0.5,
-            [0.1, 1.0],
-        ),
-    ];
-    for (model, kind, f, im, x) in cases {
+    for (model, kind, f, im, x) in DERIVATIVE_CASES {
         let m = map(model, kind, f, im);
         let p = 2;
         let fl = flow(&m, x, p).unwrap();
@@ -251,37 +254,7 @@ fn monodromy_and_parameter_derivatives_match_finite_differences() {
 /// those are small enough to give it (1e-11).
 #[test]
 fn monodromy_derivatives_from_dual_numbers_match_finite_differences() {
-    let cases = [
-        (
-            TorqueModel::Charges,
-            CurrentKind::Sine,
-            3.2,
-            0.8,
-            [0.491, -6.156],
-        ),
-        (
-            TorqueModel::Charges,
-            CurrentKind::Square,
-            3.2,
-            0.17,
-            [-0.196, 2.342],
-        ),
-        (
-            TorqueModel::Fitted,
-            CurrentKind::Sine,
-            3.2,
-            0.2,
-            [0.3, -4.0],
-        ),
-        (
-            TorqueModel::Fitted,
-            CurrentKind::Square,
-            2.0,
-            0.5,
-            [0.1, 1.0],
-        ),
-    ];
-    for (model, kind, f, im, x) in cases {
+    for (model, kind, f, im, x) in DERIVATIVE_CASES {
         let m = map(model, kind, f, im);
         let p = 2;
         let fl = flow(&m, x, p).unwrap();
