@@ -217,8 +217,8 @@ impl PlanArgs {
     }
 }
 
-/// Checks the cost of `groups` (`(f, instances at f)`) under `plan` on `engine` with `kept` records
-/// held for the outputs, against `max_steps` and the memory available (see [`crate::job::cost`]).
+/// Checks the cost of `groups` (`(f, instances at f)`) under `plan` on `engine` (see
+/// [`crate::products::driver::check_cost`]).
 pub fn check_cost(
     plan: &Plan,
     groups: &[(f64, u64)],
@@ -226,19 +226,8 @@ pub fn check_cost(
     kept: u64,
     max_steps: u64,
 ) -> Result<crate::job::cost::Cost> {
-    // A GPU holds a whole tile at once; the CPU engine a lane group per thread (a 64th of its tile).
-    let tile = engine.tile_size() as u64;
-    let in_flight = if engine.identity()["backend"] == "gpu" {
-        tile
-    } else {
-        (tile / 64).max(1)
-    };
-    Ok(crate::job::cost::check(
-        plan,
-        groups,
-        in_flight,
-        kept,
-        &crate::job::cost::Limits::machine(max_steps),
+    Ok(crate::products::driver::check_cost(
+        plan, groups, engine, kept, max_steps,
     )?)
 }
 

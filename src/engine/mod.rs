@@ -22,6 +22,11 @@ pub trait Engine: Sync {
     fn identity(&self) -> serde_json::Value;
     /// Instances per tile this engine prefers.
     fn tile_size(&self) -> usize;
+    /// Instances integrated at once (what their working memory is counted for): a GPU holds a
+    /// whole tile, the CPU engine a lane group per thread (a 64th of its tile).
+    fn in_flight(&self) -> usize {
+        (self.tile_size() / 64).max(1)
+    }
     /// Records of `job.instances[range]`, in order.
     fn run(
         &self,

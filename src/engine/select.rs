@@ -128,6 +128,10 @@ impl Engine for Fallback {
         self.gpu.tile_size()
     }
 
+    fn in_flight(&self) -> usize {
+        self.gpu.in_flight()
+    }
+
     fn run(
         &self,
         job: &Job,

@@ -1,7 +1,7 @@
 //! Request targets: percent-decoding, the query string as typed parameters, and one-line reasons
 //! for everything refused (the body of an HTTP 400).
 
-use crate::cli::parse;
+use crate::job::parse;
 use crate::job::AxisSpec;
 
 /// Decodes `%XX` escapes (and `+` as a space when `plus` is set); `None` for a bad escape or

@@ -3,6 +3,7 @@
 
 pub mod cost;
 pub mod grid;
+pub mod parse;
 pub mod plan;
 pub mod store;
 pub mod tiles;

@@ -5,6 +5,7 @@
 
 pub mod basin_metrics;
 pub mod basins;
+pub mod driver;
 pub mod hb;
 pub mod map;
 pub mod multistability;

@@ -325,6 +325,10 @@ impl Engine for GpuEngine {
         self.capacity(crate::job::plan::DEFAULT_SAMPLES)
     }
 
+    fn in_flight(&self) -> usize {
+        self.tile_size()
+    }
+
     fn run(
         &self,
         job: &Job,
