@@ -144,6 +144,13 @@ pub fn render_layers(fig: &MapFigure, grid: &ColorGrid, layers: Layers<'_>) -> R
     let (w, h) = SIZE;
     let mut buf = vec![255u8; (w * h * 3) as usize];
     let err = |e: String| anyhow!("drawing failed: {e}");
+    let legend = layers.overlay.map(overlay_legend);
+    // Below a colour bar, an overlay legend taller than the room left lifts the bar's bottom.
+    let lift = match (&legend, &fig.key) {
+        (Some(l), Key::ColorBar { .. }) => (l.height - (h as i32 - 8 - BAR_LEGEND_TOP)).max(0),
+        _ => 0,
+    };
+    let bar_bottom = BAR_BOTTOM - lift;
     let (px, py) = {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         let (main, side) = root.split_horizontally(w - KEY_WIDTH);
@@ -159,11 +166,13 @@ pub fn render_layers(fig: &MapFigure, grid: &ColorGrid, layers: Layers<'_>) -> R
             .disable_mesh()
             .x_desc(&fig.x_label)
             .y_desc(&fig.y_label)
+            .x_label_formatter(&super::legend::tick)
+            .y_label_formatter(&super::legend::tick)
             .label_style((FONT, 16))
             .axis_desc_style((FONT, 19))
             .draw()
             .map_err(|e| err(e.to_string()))?;
-        draw_key(&side, &fig.key).map_err(|e| err(e.to_string()))?;
+        draw_key(&side, &fig.key, bar_bottom).map_err(|e| err(e.to_string()))?;
         root.present().map_err(|e| err(e.to_string()))?;
         chart.plotting_area().get_pixel_range()
     };
@@ -189,8 +198,12 @@ pub fn render_layers(fig: &MapFigure, grid: &ColorGrid, layers: Layers<'_>) -> R
             buf[o..o + 3].copy_from_slice(&c);
         }
     }
-    if let Some(ov) = layers.overlay {
-        draw_overlay(&mut buf, fig, (x0, x1, y0, y1), ov)?;
+    if let (Some(ov), Some(legend)) = (layers.overlay, &legend) {
+        let top = match &fig.key {
+            Key::Legend(entries) => 70 + 34 * entries.len() as i32 + 16,
+            Key::ColorBar { .. } => BAR_LEGEND_TOP - lift,
+        };
+        draw_overlay(&mut buf, fig, (x0, x1, y0, y1), ov, legend, top)?;
     }
     if let (Some(_), Key::Legend(entries)) = (marked, &fig.key) {
         // The swatch of the last entry (drawn by `draw_key` at x 10..34, y 70 + 34 i ..+22).
@@ -207,21 +220,64 @@ pub fn render_layers(fig: &MapFigure, grid: &ColorGrid, layers: Layers<'_>) -> R
     encode_png(&buf, SIZE)
 }
 
-/// Where the overlay's legend starts in the key column: below the legend entries, or below a
-/// colour bar.
-fn overlay_legend_top(key: &Key) -> i32 {
-    match key {
-        Key::Legend(entries) => 70 + 34 * entries.len() as i32 + 16,
-        Key::ColorBar { .. } => 680,
-    }
+/// Top and bottom of a colour bar in the key column, and where an overlay legend below it starts.
+const BAR_TOP: i32 = 70;
+const BAR_BOTTOM: i32 = 650;
+const BAR_LEGEND_TOP: i32 = 680;
+
+/// Font size of the overlay legend, the left edge of its text in the key column, and the height of
+/// an entry's first line and of each further line.
+const OVERLAY_FONT: i32 = 16;
+const OVERLAY_TEXT_X: i32 = 46;
+const ENTRY_HEIGHT: i32 = 30;
+const LINE_HEIGHT: i32 = 20;
+
+/// An overlay legend laid out for the key column: each entry's text broken into lines that fit.
+struct OverlayLegend {
+    lines: Vec<Vec<String>>,
+    height: i32,
 }
 
-/// Draws the overlay's curves clipped to the plotting area `clip`, and its legend in the key column.
+/// Breaks each overlay legend entry into lines no wider than the key column leaves beside the
+/// swatch (at spaces: "PD of P1, P2, ..." goes on over several lines instead of off the edge).
+fn overlay_legend(ov: &Overlay) -> OverlayLegend {
+    ensure_font();
+    let font = (FONT, OVERLAY_FONT).into_font();
+    let room = KEY_WIDTH as i32 - OVERLAY_TEXT_X - 6;
+    let width = |s: &str| font.box_size(s).map_or(0, |(w, _)| w as i32);
+    let lines: Vec<Vec<String>> = ov
+        .legend
+        .iter()
+        .map(|(_, label)| {
+            let mut lines: Vec<String> = vec![];
+            for word in label.split(' ') {
+                match lines.last_mut() {
+                    Some(line) if width(&format!("{line} {word}")) <= room => {
+                        line.push(' ');
+                        line.push_str(word);
+                    }
+                    _ => lines.push(word.to_string()),
+                }
+            }
+            lines
+        })
+        .collect();
+    let height = lines
+        .iter()
+        .map(|l| ENTRY_HEIGHT + LINE_HEIGHT * (l.len() as i32 - 1).max(0))
+        .sum();
+    OverlayLegend { lines, height }
+}
+
+/// Draws the overlay's curves clipped to the plotting area `clip`, and its `legend` in the key
+/// column from `top` down.
 fn draw_overlay(
     buf: &mut [u8],
     fig: &MapFigure,
     clip: (i32, i32, i32, i32),
     ov: &Overlay,
+    legend: &OverlayLegend,
+    top: i32,
 ) -> Result<()> {
     let (w, h) = SIZE;
     overlay::draw(
@@ -235,33 +291,42 @@ fn draw_overlay(
         fig.y_range,
     );
     let left = (w - KEY_WIDTH) as i32;
-    let top = overlay_legend_top(&fig.key);
+    let mut tops = vec![];
+    let mut y = top;
+    for lines in &legend.lines {
+        tops.push(y);
+        y += ENTRY_HEIGHT + LINE_HEIGHT * (lines.len() as i32 - 1).max(0);
+    }
     let mut key = Canvas {
         buf,
         size: SIZE,
         clip: (left, w as i32, 0, h as i32),
     };
-    for (i, (dash, _)) in ov.legend.iter().enumerate() {
-        overlay::swatch(&mut key, (left + 8, top + 30 * i as i32 + 11), 30, *dash);
+    for ((dash, _), y) in ov.legend.iter().zip(&tops) {
+        overlay::swatch(&mut key, (left + 8, y + 11), 30, *dash);
     }
     let root = BitMapBackend::with_buffer(buf, SIZE).into_drawing_area();
-    let text = (FONT, 16).into_font();
+    let text = (FONT, OVERLAY_FONT).into_font();
     let err = |e: String| anyhow!("drawing failed: {e}");
-    for (i, (_, label)) in ov.legend.iter().enumerate() {
-        root.draw(&Text::new(
-            label.clone(),
-            (left + 46, top + 30 * i as i32 + 3),
-            text.clone(),
-        ))
-        .map_err(|e| err(e.to_string()))?;
+    for (lines, y) in legend.lines.iter().zip(&tops) {
+        for (k, line) in lines.iter().enumerate() {
+            root.draw(&Text::new(
+                line.clone(),
+                (left + OVERLAY_TEXT_X, y + 3 + LINE_HEIGHT * k as i32),
+                text.clone(),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        }
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
 
+/// Draws the key column: the legend entries, or a colour bar whose bottom is at `bar_bottom`.
 fn draw_key<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     key: &Key,
+    bar_bottom: i32,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let text = (FONT, 17).into_font();
     match key {
@@ -275,7 +340,7 @@ fn draw_key<DB: DrawingBackend>(
             }
         }
         Key::ColorBar { min, max, label } => {
-            let (top, bottom) = (70, 650);
+            let (top, bottom) = (BAR_TOP, bar_bottom);
             for y in top..bottom {
                 let t = (bottom - y) as f64 / (bottom - top) as f64;
                 let c = viridis(t);
@@ -290,7 +355,11 @@ fn draw_key<DB: DrawingBackend>(
                 let y = bottom - ((bottom - top) as f64 * t) as i32;
                 let v = min + t * (max - min);
                 area.draw(&PathElement::new(vec![(50, y), (56, y)], BLACK))?;
-                area.draw(&Text::new(format_tick(v), (60, y - 8), text.clone()))?;
+                area.draw(&Text::new(
+                    format_tick(v, min.abs().max(max.abs())),
+                    (60, y - 8),
+                    text.clone(),
+                ))?;
             }
             area.draw(&Text::new(label.clone(), (10, top - 40), text))?;
         }
@@ -298,11 +367,15 @@ fn draw_key<DB: DrawingBackend>(
     Ok(())
 }
 
-fn format_tick(v: f64) -> String {
+/// A colour-bar tick: in exponent form outside [1e-2, 1e4), else with four significant digits at
+/// the bar's largest magnitude `scale` (three decimals below 10, none from 1000: a count of
+/// periods reads "2970", not "2970.000").
+fn format_tick(v: f64, scale: f64) -> String {
     if v != 0.0 && (v.abs() < 1e-2 || v.abs() >= 1e4) {
         format!("{v:.2e}")
     } else {
-        format!("{v:.3}")
+        let decimals = (3.0 - scale.log10().floor()).clamp(0.0, 3.0) as usize;
+        format!("{v:.decimals$}")
     }
 }
 
@@ -329,4 +402,25 @@ pub fn write_layers(
 /// Renders and writes the figure atomically.
 pub fn write_figure(path: &Path, fig: &MapFigure, grid: &ColorGrid) -> Result<()> {
     crate::io::atomic::write_atomic(path, &render(fig, grid)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_tick;
+
+    #[test]
+    fn colour_bar_ticks_carry_the_decimals_their_step_needs() {
+        // Counts of periods up to 2970: no decimals.
+        assert_eq!(format_tick(2970.0, 2970.0), "2970");
+        assert_eq!(format_tick(674.0, 2970.0), "674");
+        // Up to 100 and 1000: two and one decimals.
+        assert_eq!(format_tick(12.5, 40.0), "12.50");
+        assert_eq!(format_tick(120.0, 140.0), "120.0");
+        // Below 10 (exponents, confidences, angles): three, as always.
+        assert_eq!(format_tick(6.05, 6.05), "6.050");
+        assert_eq!(format_tick(0.0, 1.0), "0.000");
+        assert_eq!(format_tick(-0.591, 6.05), "-0.591");
+        assert_eq!(format_tick(2e-3, 0.1), "2.00e-3");
+        assert_eq!(format_tick(2e4, 2e4), "2.00e4");
+    }
 }

@@ -1,5 +1,6 @@
 //! Annotated x–y figures (axes, ticks, units, legend) rendered headlessly to PNG with plotters.
 
+use super::legend;
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 use std::path::Path;
@@ -177,6 +178,8 @@ fn draw_on<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(&fig.x_label)
         .y_desc(&fig.y_label)
+        .x_label_formatter(&legend::tick)
+        .y_label_formatter(&legend::tick)
         .label_style((FONT, 16))
         .axis_desc_style((FONT, 19))
         .light_line_style(RGBColor(235, 235, 235))
@@ -189,7 +192,7 @@ fn draw_on<DB: DrawingBackend>(
             && p.1 >= y_range.0
             && p.1 <= y_range.1
     };
-    let mut any_label = false;
+    let mut entries: Vec<legend::Entry<'_>> = vec![];
     for s in &fig.series {
         let color = s.color;
         let anno = match s.mark {
@@ -217,22 +220,35 @@ fn draw_on<DB: DrawingBackend>(
             ),
         };
         if let (Some(anno), Some(label)) = (anno, &s.label) {
-            any_label = true;
-            let mark = s.mark;
-            anno.label(label.as_str()).legend(move |(x, y)| match mark {
-                Mark::Dots(_) => Circle::new((x + 10, y), 4, color.filled()).into_dyn(),
-                _ => PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)).into_dyn(),
+            entries.push(legend::Entry {
+                label,
+                mark: s.mark,
+                color,
             });
+            let mark = s.mark;
+            anno.label(label.as_str())
+                .legend(move |p| legend::mark(mark, color, p));
         }
     }
-    if any_label {
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+    if !entries.is_empty() {
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let marks = legend::covered(&fig.series, |p| {
+            let (x, y) = chart.backend_coord(&p);
+            (x - px.start, y - py.start)
+        });
+        let labels: Vec<&str> = entries.iter().map(|e| e.label).collect();
+        let layout = legend::layout(&labels, chart.plotting_area().dim_in_pixel(), &marks);
+        if layout.columns == 1 {
+            chart
+                .configure_series_labels()
+                .label_font((FONT, legend::LEGEND_FONT))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(layout.place)
+                .draw()?;
+        } else {
+            legend::draw_columns(&chart.plotting_area().strip_coord_spec(), &entries, &layout)?;
+        }
     }
     Ok(())
 }
