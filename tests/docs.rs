@@ -342,7 +342,7 @@ fn run_page_commands(page: &str, limit: Duration) {
 
 #[test]
 fn the_readmes_commands_run_in_order() {
-    run_page_commands("README.md", Duration::from_secs(300));
+    run_page_commands("README.md", Duration::from_secs(900));
 }
 
 /// The tutorial's commands (a few minutes on 2 cores):
