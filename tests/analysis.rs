@@ -117,6 +117,18 @@ fn sec2_3_eq13_eq14_series_roots_accuracy() {
     assert!(equilibria::series_side_root(&p, m, -0.5).is_nan());
 }
 
+/// Eq. 17's U(0) for `model`, NaN for a law the paper does not cover; the paper's two laws must
+/// have it (so that the checks on it cannot be skipped for them).
+fn eq17_of(p: &Params, model: TorqueModel, i: f64) -> f64 {
+    let eq17 = potential::barrier_eq17(p, model, i);
+    let paper_law = matches!(model, TorqueModel::Charges | TorqueModel::Fitted);
+    assert!(
+        eq17.is_finite() || !paper_law,
+        "eq. 17 gives {eq17} for {model:?} at {i} A"
+    );
+    eq17
+}
+
 /// Eqs. (15)–(17), Fig 5: dU/dθ is the restoring torque minus the drive (eq. 15 has the sign of
 /// eqs. 3–4), the side equilibria are minima of U, θ = 0 a maximum, and eq. 17 equals U(0), not
 /// the barrier U(0) − U(θs).
@@ -136,9 +148,9 @@ fn sec2_3_eq15_eq17_potentials_side_equilibria_are_minima() {
                     "{model:?} {i} {t}: {du} {f}"
                 );
             }
-            // Eq. 17 exists for the paper's laws only (NaN for a law it does not cover).
-            let eq17 = potential::barrier_eq17(&p, model, i);
-            if !eq17.is_nan() {
+            // Eq. 17 exists for the paper's laws (NaN for a law it does not cover).
+            let eq17 = eq17_of(&p, model, i);
+            if eq17.is_finite() {
                 assert!((potential::potential(&p, model, i, 0.0) - eq17).abs() < 1e-15);
             }
         }
@@ -151,8 +163,8 @@ fn sec2_3_eq15_eq17_potentials_side_equilibria_are_minima() {
         assert!(u(1e-3) < u(0.0) && u(-1e-3) < u(0.0));
         let barrier = potential::barrier_measured(&p, model, i).unwrap();
         assert!(barrier > 0.0);
-        let eq17 = potential::barrier_eq17(&p, model, i);
-        if !eq17.is_nan() {
+        let eq17 = eq17_of(&p, model, i);
+        if eq17.is_finite() {
             assert!((barrier - eq17).abs() > 0.01);
         }
         assert!(potential::barrier_measured(&p, model, -0.1).is_none());
@@ -266,7 +278,11 @@ fn sec4_1_eq125b_galerkin_supports_eta_squared_in_a2() {
 }
 
 fn spec(kind: CurrentKind, im: f64, ic: [f64; 2]) -> TrajectorySpec {
-    let f = 3.2;
+    spec_at(3.2, kind, im, ic)
+}
+
+/// Model charges at `f` Hz: 100 s of transient, 20 periods recorded.
+fn spec_at(f: f64, kind: CurrentKind, im: f64, ic: [f64; 2]) -> TrajectorySpec {
     TrajectorySpec {
         model: TorqueModel::Charges,
         current: Current {
@@ -276,25 +292,33 @@ fn spec(kind: CurrentKind, im: f64, ic: [f64; 2]) -> TrajectorySpec {
         },
         f,
         ic,
-        transient: 320,
+        transient: (100.0 * f).round() as u64,
         periods: 20,
         n: StepsPerPeriod::for_frequency(f, 2.5e-4, 400),
     }
 }
 
 /// Sections 3.1 and 4.1 at f = 3.2 Hz against simulation (model charges, 100 s transient, 20
-/// periods measured). Measured: sine, eq. 21 as printed (ω = 2πf) vs simulated θm for 0.5–1 A:
-/// 9–13% (the motion there is one-sided, mean ≈ ±0.36–0.52 rad); square, eq. 126 as printed with
+/// periods measured), as the paper's Figs 6 and 19 compare them. The motion there is one-sided
+/// (mean ≈ ±0.36–0.52 rad for the sine, ±0.20–0.44 for the square), which the sine ansatz (19)
+/// has no mean term for, so the agreement of eq. 21 as printed is a regression pin of the paper's
+/// comparison, not a test of the ansatz (the symmetric regime is tested below). Measured: sine,
+/// eq. 21 as printed (ω = 2πf) vs simulated θm for 0.5–1 A: 9–13%; square, eq. 126 as printed with
 /// the φ = 0 fallback vs θm: ≤ 9% for 0.3–1 A; the Galerkin side branch's θ0 vs the simulated
-/// mean: ≤ 12.5% for 0.17–1 A. Tolerance 15% throughout.
+/// mean: ≤ 12.5% for 0.17–1 A. Tolerance 15% throughout. Controls: the other reading of ω (πf)
+/// in eqs. 21 and 126, and the Galerkin branch of smaller |θ0| for the mean, miss by far more
+/// than 15% and must fail the same bar.
 #[test]
 fn sec3_1_fig6_sec4_1_fig19_harmonic_balance_vs_simulation_at_3_2_hz() {
     let p = Params::paper();
     let f = 3.2;
     for im in [0.5, 0.8, 1.0] {
         let (sim, _) = simulated_amplitude(&p, &spec(CurrentKind::Sine, im, [0.1, 0.0]));
-        let printed = hb::quartic_roots(hb::sine_coefficients(&p, im, Omega::Forcing.value(f)))[0];
+        let root = |w: Omega| hb::quartic_roots(hb::sine_coefficients(&p, im, w.value(f)))[0];
+        let printed = root(Omega::Forcing);
         assert!(rel(printed, sim) < 0.15, "sine {im}: {printed} vs {sim}");
+        let other = root(Omega::Response);
+        assert!(rel(other, sim) > 0.15, "sine {im}: ω = πf {other} vs {sim}");
     }
     for im in [0.17, 0.3, 0.6, 1.0] {
         let (sim_m, sim_mean) =
@@ -305,14 +329,70 @@ fn sec3_1_fig6_sec4_1_fig19_harmonic_balance_vs_simulation_at_3_2_hz() {
             rel(side, sim_mean.abs()) < 0.15,
             "square {im}: θ0 {side} vs {sim_mean}"
         );
+        let other_branch = g
+            .iter()
+            .map(|s| s.theta0.abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            rel(other_branch, sim_mean.abs()) > 0.15,
+            "square {im}: the other branch's θ0 {other_branch} must miss the mean {sim_mean}"
+        );
         if im >= 0.3 {
-            let w = Omega::Forcing.value(f);
-            let (a, _) = hb::square_coefficients(&p, im, w, 0.0, A2Reading::Printed);
-            let printed = hb::quartic_roots(a)[0];
+            let amplitude = |w: Omega| {
+                let (a, _) = hb::square_coefficients(&p, im, w.value(f), 0.0, A2Reading::Printed);
+                hb::quartic_roots(a)[0]
+            };
+            let printed = amplitude(Omega::Forcing);
             assert!(
                 rel(printed, sim_m) < 0.15,
                 "square {im}: θm {printed} vs {sim_m}"
             );
+            let other = amplitude(Omega::Response);
+            assert!(
+                rel(other, sim_m) > 0.15,
+                "square {im}: θm with ω = πf {other} vs {sim_m}"
+            );
         }
     }
+}
+
+/// Section 4.1, Figs 19a and 20a: at f = 1.3 Hz (square current) eq. 127 gives θ0 = 0, and the
+/// simulated motion is symmetric about θ = 0 from both of Fig 20b's initial conditions, where
+/// the ansatz (124) applies as the paper uses it. Measured (this machine, 2026-12-18): |simulated
+/// mean| = 9.9e-5 rad at 0.1 A (100 s leave some transient; from the maps' (0.1, 0) it is still
+/// 8.9e-3 there, so that start is left out), 1.6e-13 at 0.3 A (Fig 20a) and 5.6e-12 at 1 A, while
+/// the Galerkin balance's one-sided branch has |θ0| = 0.107, 0.188, 0.336 rad. Asserted: eq. 127
+/// gives 0, and |mean| < 1e-3 rad (10× the largest measured, a hundredth of the smallest
+/// one-sided |θ0|), which the one-sided branch, the wrong reading of which solution the motion
+/// follows, must fail.
+///
+/// The amplitude is not asserted tightly: the one-harmonic ansatz misses the simulated θm here
+/// by 7–40% (Galerkin symmetric branch 0.241 / 0.427 / 0.765 rad vs simulated 0.395 / 0.412 /
+/// 0.595 rad), and by 25–35% even against a direct simulation of the truncated eq. (18) itself at
+/// 3.2 Hz (this machine, 2026-12-18): the motion, with |θ| well beyond √ε ≈ 0.057 rad where the
+/// torque lives, is far from one harmonic.
+#[test]
+fn sec4_1_fig20a_symmetric_motion_at_1_3_hz_has_the_zero_mean_of_eq127() {
+    let p = Params::paper();
+    let f = 1.3;
+    let mut worst = 0.0f64;
+    for im in [0.1, 0.3, 1.0] {
+        let [_, theta0] = hb::printed_square(&p, im, Omega::Forcing.value(f), A2Reading::Printed);
+        assert_eq!(theta0, 0.0, "eq. 127 at {im} A");
+        let side = hb::galerkin(&p, Drive::Square { phi: PI / 4.0 }, im, f)
+            .iter()
+            .map(|s| s.theta0.abs())
+            .fold(0.0, f64::max);
+        for ic in [[-0.3, 0.5], [0.3, -0.5]] {
+            let (_, mean) = simulated_amplitude(&p, &spec_at(f, CurrentKind::Square, im, ic));
+            eprintln!("{im} A from {ic:?}: mean {mean:.2e}, one-sided branch |θ0| {side:.3}");
+            assert!(mean.abs() < 1e-3, "{im} A from {ic:?}: mean {mean}");
+            assert!(
+                (side - mean.abs()) > 1e-3,
+                "{im} A: the one-sided branch θ0 = {side} must miss the symmetric mean {mean}"
+            );
+            worst = worst.max(mean.abs());
+        }
+    }
+    eprintln!("f = 1.3 Hz, square: |simulated mean| ≤ {worst:.2e} rad");
 }

@@ -339,18 +339,34 @@ fn basins_command_writes_outputs_and_rejects_bad_axes() {
     );
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("attractors.json")).unwrap()).unwrap();
-    let share: f64 = json["attractors"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|a| a["share"].as_f64().unwrap())
-        .sum();
-    assert!((share - 1.0).abs() < 1e-12);
+    // Each attractor's share and cell count are those of its index in attractor.npy.
+    let index: Vec<i32> = npy[10 + u16::from_le_bytes([npy[8], npy[9]]) as usize..]
+        .chunks(4)
+        .map(|c| i32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(index.len(), 6);
+    let list = json["attractors"].as_array().unwrap();
+    assert!(!list.is_empty());
+    for a in list {
+        let k = a["index"].as_i64().unwrap() as i32;
+        let cells = index.iter().filter(|&&i| i == k).count();
+        assert_eq!(a["cells"].as_u64().unwrap() as usize, cells, "{a}");
+        assert_eq!(a["share"].as_f64().unwrap(), cells as f64 / 6.0, "{a}");
+    }
+    assert!(
+        index.iter().all(|&i| (i as usize) < list.len()),
+        "{index:?}"
+    );
     assert_eq!(json["probes"][0]["ic"], serde_json::json!([0.3, -0.5]));
     let img = image::open(out.join("basins.png")).unwrap();
     assert_eq!((img.width(), img.height()), (3, 2));
     let m = &json["metrics"];
-    assert!(m["basin_entropy"].as_f64().unwrap() >= 0.0, "{m}");
+    // A 3 × 2 grid holds no whole box of the default 5 × 5 cells: no boxes, and S_b = S_bb = 0
+    // (not NaN from 0/0).
+    assert_eq!(m["box_side"], 5, "{m}");
+    assert_eq!(m["boxes"], 0, "{m}");
+    assert_eq!(m["basin_entropy"].as_f64(), Some(0.0), "{m}");
+    assert_eq!(m["boundary_basin_entropy"].as_f64(), Some(0.0), "{m}");
     assert_eq!(
         m["uncertainty"]["epsilon_cells"].as_array().unwrap().len(),
         5
@@ -473,9 +489,14 @@ fn multistability_counts_coexisting_attractors_per_cell() {
     assert_eq!(res.first_records().len(), 2);
 }
 
+/// The CPU f32 engine is the GPU shaders' twin: on the 6 × 6 Fig 20b grid it finds the same two
+/// attractors with the same means (to 1e-3 rad) and sends the cells to the same basins. Measured
+/// (this machine, 2026-12-18): MEAS_SAME of 36 cells in the same basin in f32 and f64. Asserted: at
+/// least [`MIN_SAME_BASIN`] (the cells that differ lie on the basin boundary, where f32 round-off
+/// may tip the transient); an f32 engine that sent every cell to one basin would score about
+/// half, and is checked to fail.
 #[test]
 fn fig20b_basins_agree_in_f32() {
-    // The CPU f32 engine is the GPU shaders' twin: the same two attractors, the same means.
     let (a, b) = (fig20b(6, Precision::F64), fig20b(6, Precision::F32));
     assert_eq!(
         b.clustering.attractors.len(),
@@ -501,4 +522,17 @@ fn fig20b_basins_agree_in_f32() {
         .filter(|(x, y)| x == y)
         .count();
     eprintln!("f32 and f64 agree on {same} of 36 cells");
+    assert!(
+        same >= MIN_SAME_BASIN,
+        "f32 and f64 agree on {same} of 36 cells"
+    );
+    // The wrong answer this catches: every cell in the basin of the first attractor.
+    let one_basin = a.clustering.index.iter().filter(|&&x| x == 0).count();
+    assert!(
+        one_basin < MIN_SAME_BASIN,
+        "an f32 engine with one basin would agree on {one_basin} cells"
+    );
 }
+
+/// Cells of the 6 × 6 Fig 20b grid that must be in the same basin in f32 and f64.
+const MIN_SAME_BASIN: usize = 32;

@@ -277,18 +277,9 @@ fn map_writes_every_output_with_the_documented_shapes() {
 /// numpy reads the arrays (CI installs python3-numpy and sets MAGPEND_REQUIRE_NUMPY=1).
 #[test]
 fn map_arrays_load_in_numpy() {
-    let python = std::env::var("MAGPEND_PYTHON").unwrap_or_else(|_| "python3".into());
-    let probe = std::process::Command::new(&python)
-        .args(["-c", "import numpy"])
-        .output();
-    if !probe.map(|o| o.status.success()).unwrap_or(false) {
-        assert!(
-            std::env::var("MAGPEND_REQUIRE_NUMPY").is_err(),
-            "numpy required but python3 cannot import it"
-        );
-        eprintln!("skipped: python3 with numpy not found");
+    let Some(python) = common::numpy_python() else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     small_map(dir.path(), &[]);
     let script = "import numpy as np, sys\n\

@@ -10,8 +10,8 @@ use magpend::orbit::curve::command::{run_curves, CurvesRequest, CurvesStart};
 use magpend::orbit::curve::inputs::{BifurcationEntry, BifurcationsFile};
 use magpend::orbit::curve::{crossings, trace, Curve, CurveSettings, ParamBox, Seed};
 use magpend::orbit::{
-    continue_orbit, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction, NewtonSettings,
-    Parameter, Strobe,
+    continue_orbit, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction, Parameter,
+    Strobe,
 };
 
 /// The one-sided period-1 orbit of charges/sine at 3.2 Hz, 0.8 A (tests/orbit.rs).
@@ -212,13 +212,53 @@ fn issue13_curves_unchanged_when_dt_max_is_halved() {
     }
 }
 
+/// The multipliers of P^p at `x` on `map`, recomputed independently of the tracer and of the
+/// variational equations: the monodromy by central differences of P^p itself (steps 1e-6 rad in
+/// θ and 1e-5 rad/s in ω, as tests/orbit.rs checks the variational monodromy), its eigenvalues
+/// from the trace and determinant; with |P^p(x) − x|.
+fn recomputed_multipliers(map: &Strobe, x: [f64; 2], p: usize) -> ([(f64, f64); 2], f64) {
+    let image = map.iterate(x, p).expect("the point does not diverge");
+    let residual = (image[0] - x[0]).hypot(image[1] - x[1]);
+    let mut m = [[0.0; 2]; 2];
+    for (j, h) in [(0, 1e-6), (1, 1e-5)] {
+        let (mut a, mut b) = (x, x);
+        a[j] += h;
+        b[j] -= h;
+        let (pa, pb) = (map.iterate(a, p).unwrap(), map.iterate(b, p).unwrap());
+        for i in 0..2 {
+            m[i][j] = (pa[i] - pb[i]) / (2.0 * h);
+        }
+    }
+    let half_tr = 0.5 * (m[0][0] + m[1][1]);
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let disc = half_tr * half_tr - det;
+    let mu = if disc >= 0.0 {
+        [(half_tr + disc.sqrt(), 0.0), (half_tr - disc.sqrt(), 0.0)]
+    } else {
+        [(half_tr, (-disc).sqrt()), (half_tr, -(-disc).sqrt())]
+    };
+    (mu, residual)
+}
+
+/// The distance of the nearest of `mu` to `target` (on the real axis).
+fn nearest(mu: &[(f64, f64); 2], target: f64) -> f64 {
+    mu.iter()
+        .map(|&(re, im)| (re - target).hypot(im))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Every point of a traced curve solves its equations: the period-p orbit with the critical
 /// multiplier (−1 on a period-doubling curve, +1 on a fold curve), and the curve stays in its box
-/// and ends on its edges here.
+/// and ends on its edges here. The tracer's own multipliers are within 1e-8 of it; recomputed
+/// at each point independently ([`recomputed_multipliers`]: P^p(x) = x to 1e-9, and a multiplier
+/// within 1e-6 of the critical one, while the other critical value is far from both). Measured
+/// (this machine, 2026-12-18): MEAS_CRIT. A point 1e-4 Hz off its curve
+/// moves the critical multiplier by about MEAS_OFF, so the 1e-6 bar catches it.
 #[test]
 fn issue13_traced_points_have_the_critical_multiplier() {
     let n = steps(2.5e-4);
     let list = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
+    let (mut worst_mu, mut worst_residual, mut points) = (0.0f64, 0.0f64, 0);
     for b in of_kind(&list, BifurcationKind::PeriodDoubling)
         .into_iter()
         .chain(of_kind(&list, BifurcationKind::Fold))
@@ -237,20 +277,29 @@ fn issue13_traced_points_have_the_critical_multiplier() {
                 .map(|x| (x.re - mu).hypot(x.im))
                 .fold(f64::INFINITY, f64::min);
             assert!(d < 1e-8, "{:?} at ({}, {}): {m:?}", b.kind, p.f, p.im);
-            let o = shoot(
-                &map(p.f, p.im, n),
-                [p.theta, p.omega],
-                1,
-                &NewtonSettings::default(),
+            let (again, residual) =
+                recomputed_multipliers(&map(p.f, p.im, n), [p.theta, p.omega], b.period);
+            let d = nearest(&again, mu);
+            assert!(
+                residual < 1e-9 && d < 1e-6 && nearest(&again, -mu) > 0.1,
+                "{:?} at ({}, {}): recomputed multipliers {again:?} (|μ − {mu}| = {d:.1e}), \
+                 |P^p(x) − x| = {residual:.1e}; the tracer's {m:?}",
+                b.kind,
+                p.f,
+                p.im
             );
-            if let Ok(o) = o {
-                assert!((o.points[0][0] - p.theta).abs() < 1e-7);
-            }
+            worst_mu = worst_mu.max(d);
+            worst_residual = worst_residual.max(residual);
+            points += 1;
         }
         for e in &c.ends {
             assert!(e.starts_with("box:"), "{e}");
         }
     }
+    eprintln!(
+        "{points} curve points: recomputed |μ ∓ 1| ≤ {worst_mu:.1e}, |P^p(x) − x| ≤ {worst_residual:.1e}"
+    );
+    assert!(points > 0);
 }
 
 /// Seeds on one curve are merged: `curves --from` with the period doubling found along I_m at

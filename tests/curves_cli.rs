@@ -2,6 +2,8 @@
 //! outputs (curves.json as the overlay reads it, curves.csv, curves.png, meta.json) and one-line
 //! errors.
 
+mod common;
+
 use assert_cmd::Command;
 use predicates::prelude::*;
 use serde_json::Value;
@@ -52,18 +54,9 @@ fn check_contract(v: &Value) {
 /// numpy reads curves.csv (one row per point of curves.json); skipped without numpy unless CI
 /// requires it.
 fn check_numpy(dir: &Path, rows: usize) {
-    let python = std::env::var("MAGPEND_PYTHON").unwrap_or_else(|_| "python3".into());
-    let probe = std::process::Command::new(&python)
-        .args(["-c", "import numpy"])
-        .output();
-    if !probe.map(|o| o.status.success()).unwrap_or(false) {
-        assert!(
-            std::env::var("MAGPEND_REQUIRE_NUMPY").is_err(),
-            "numpy required but python3 cannot import it"
-        );
-        eprintln!("skipped: python3 with numpy not found");
+    let Some(python) = common::numpy_python() else {
         return;
-    }
+    };
     let script = "import numpy as np, json, sys\n\
 d = sys.argv[1]\n\
 a = np.genfromtxt(d + '/curves.csv', delimiter=',', names=True, dtype=None, encoding='utf-8')\n\

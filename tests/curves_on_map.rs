@@ -9,8 +9,10 @@
 //! pairs of this window cut from a 128 × 128 map of f 2–4 Hz × I_m 0–2 A. The pairs the curve
 //! misses are single period-2 cells inside the period-1 region (a coexisting period-2 attractor
 //! that the map's initial condition reached), which no curve of the period-1 orbit can explain.
-//! The issue's 90% is therefore not reached on grids this fine; asserted: ≥ 75%, and that a curve
-//! moved 4 cells away explains almost none of the boundary.
+//! The issue's 90% is therefore not reached on grids this fine. Asserted, instead of a share tuned
+//! to the measured one: every P1|P2 pair the curve does not explain touches an isolated period-2
+//! cell (one whose neighbours in the grid are all period 1), counted from the map's label.npy
+//! (measured: MEAS_ISO), and a curve moved 4 cells away explains almost none of the boundary.
 
 mod common;
 
@@ -85,9 +87,14 @@ fn issue13_fig16a_right_edge_p1_p2_boundary_lies_on_the_traced_period_doubling_c
     let (pairs, near) = (a["pairs"].as_u64().unwrap(), a["near"].as_u64().unwrap());
     eprintln!("P1|P2 boundary pairs: {pairs}, within 1.5 cells of the curve: {near}");
     assert!(pairs >= 30, "the window has a P1|P2 boundary: {a}");
+    let (counted, isolated) = boundary_pairs(&d.join("map/label.npy"));
+    assert_eq!(counted, pairs, "pairs counted from label.npy");
+    eprintln!("of which touch an isolated period-2 cell: {isolated}");
     assert!(
-        near as f64 >= 0.75 * pairs as f64,
-        "{near} of {pairs} pairs near the curve"
+        near + isolated >= pairs,
+        "{near} of {pairs} pairs near the curve, {isolated} touch an isolated period-2 cell: \
+         the curve misses {} pairs of the tongue's edge",
+        pairs - near - isolated
     );
     // The same curve moved 4 cells (4 × 0.15/32 Hz) to lower f explains almost none of it.
     let mut moved = curves.clone();
@@ -110,4 +117,49 @@ fn issue13_fig16a_right_edge_p1_p2_boundary_lies_on_the_traced_period_doubling_c
         (off as f64) < 0.3 * pairs as f64,
         "a curve 4 cells away still explains {off} of {pairs} pairs"
     );
+    assert!(
+        off + isolated < pairs,
+        "the check above passes a curve 4 cells away: {off} near, {isolated} isolated of {pairs}"
+    );
+}
+
+/// The P1|P2 pairs of neighbouring cells in the map (label.npy), and how many of them touch an
+/// isolated period-2 cell: one whose neighbours (4-connected, inside the grid) are all period 1.
+fn boundary_pairs(labels: &Path) -> (u64, u64) {
+    let (l, shape) = magpend::io::npy::read::<i8>(labels).unwrap();
+    let (rows, cols) = (shape[0], shape[1]);
+    let at = |r: usize, c: usize| l[r * cols + c];
+    let neighbours = |r: usize, c: usize| {
+        let mut v = Vec::new();
+        if r > 0 {
+            v.push((r - 1, c));
+        }
+        if r + 1 < rows {
+            v.push((r + 1, c));
+        }
+        if c > 0 {
+            v.push((r, c - 1));
+        }
+        if c + 1 < cols {
+            v.push((r, c + 1));
+        }
+        v
+    };
+    let isolated =
+        |r: usize, c: usize| at(r, c) == 2 && neighbours(r, c).iter().all(|&(i, j)| at(i, j) == 1);
+    let (mut pairs, mut touching) = (0, 0);
+    for r in 0..rows {
+        for c in 0..cols {
+            for (i, j) in [(r, c + 1), (r + 1, c)] {
+                if i < rows && j < cols {
+                    let (a, b) = (at(r, c), at(i, j));
+                    if a != b && [a, b].iter().all(|x| [1, 2].contains(x)) {
+                        pairs += 1;
+                        touching += u64::from(isolated(r, c) || isolated(i, j));
+                    }
+                }
+            }
+        }
+    }
+    (pairs, touching)
 }

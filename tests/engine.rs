@@ -11,6 +11,7 @@ use magpend::job::{AxisSpec, Instance, Job, Plan, Record};
 use magpend::model::field::Coeffs;
 use magpend::model::system::Driven;
 use magpend::model::{Current, CurrentKind, Params, TorqueModel};
+use magpend::orbit::{shoot, NewtonSettings, Strobe};
 
 fn job(model: TorqueModel, current: CurrentKind, f: f64, im: f64, ics: &[[f64; 2]]) -> Job {
     Job {
@@ -48,9 +49,12 @@ fn long_plan(max_periods: u32, lyapunov: bool) -> Plan {
     plan
 }
 
-/// Section 3.1, Fig 6A: model charges, sine, f = 3.2 Hz, I_m = 0.2 A settles on period 2.
+/// Section 3.1, Fig 6A: model charges, sine, f = 3.2 Hz, I_m = 0.2 A settles on period 2 (the
+/// paper: the pendulum oscillates at half the excitation frequency) with λ < 0. The amplitude
+/// θm = 0.862 rad is this code's own value, pinned against regressions (the paper states none;
+/// tests/orbit.rs checks the orbit by Newton–shooting).
 #[test]
-fn sec3_1_fig6a_charges_is_period_2_with_negative_lyapunov() {
+fn sec3_1_fig6a_charges_is_period_2_with_negative_lyapunov_and_pinned_amplitude() {
     let r = run(
         &job(
             TorqueModel::Charges,
@@ -70,7 +74,7 @@ fn sec3_1_fig6a_charges_is_period_2_with_negative_lyapunov() {
     assert!(r.lyapunov < -0.1, "a periodic orbit contracts: {r:?}");
     assert!(
         (r.amplitude - 0.862).abs() < 0.01,
-        "θm measured before: 0.862 rad, got {r:?}"
+        "θm pinned at 0.862 rad (this code's value), got {r:?}"
     );
 }
 
@@ -149,10 +153,12 @@ fn sec3_1_fig7_charges_chaos_is_a_long_transient_ending_in_period_1() {
 }
 
 /// Section 4.1, Fig 20b: square current, f = 3.2 Hz, I_m = 0.17 A, from (−0.3, 0.5) and (0.3, −0.5):
-/// two one-sided orbits with mean θ of opposite signs. We find period 1 with mean θ ∓0.198 rad
-/// (the paper reads ±0.235 off its figure), mirror images of each other as θ → −θ demands.
+/// two one-sided orbits with mean θ of opposite signs (the paper's claim), mirror images of each
+/// other as θ → −θ demands. The mean ∓0.198 rad is this code's own value, pinned against
+/// regressions: the paper reads the curves as centred at ±0.235 rad, 0.037 rad (16%) further out
+/// (see [`fig20b_orbits_by_newton_shooting`]).
 #[test]
-fn sec4_1_fig20b_square_one_sided_orbits_are_mirror_images() {
+fn sec4_1_fig20b_square_one_sided_orbits_are_mirror_images_with_pinned_mean() {
     let j = job(
         TorqueModel::Charges,
         CurrentKind::Square,
@@ -164,8 +170,92 @@ fn sec4_1_fig20b_square_one_sided_orbits_are_mirror_images() {
     assert_eq!((r[0].label, r[1].label), (1, 1), "{r:?}");
     assert!(r[0].mean_theta < -0.15 && r[1].mean_theta > 0.15, "{r:?}");
     assert!((r[0].mean_theta + r[1].mean_theta).abs() < 1e-3, "{r:?}");
-    assert!((r[0].mean_theta + 0.198).abs() < 0.005, "{r:?}");
+    assert!(
+        (r[0].mean_theta + 0.198).abs() < 0.005,
+        "mean θ pinned at −0.198 rad (this code's value): {r:?}"
+    );
     assert!((r[0].amplitude - r[1].amplitude).abs() < 1e-3, "{r:?}");
+}
+
+/// Fig 20b's orbits by Newton–shooting on the engine's own discrete map (N = 1250 steps per
+/// period, the default plan's), from the states after 300 periods from each initial condition:
+/// period 1, converged to 1e-12, stable (a complex pair of multipliers, |μ| = 0.9398), exact
+/// mirror images of each other, and the engine's records at those initial conditions (default
+/// plan) on them: mean θ to 1e-5 rad (measured 4.1e-7; the engine stops once settled to its
+/// period tolerance, and the remaining transient decays as |μ|^n), θ window range to 1e-3 rad
+/// (measured 5.7e-5: the engine's θm is over its sampled window).
+///
+/// Measured (this machine, 2026-12-18): x0 = ∓(0.196209, −2.341548), mean θ = ∓0.1984724 rad,
+/// θm = 0.1072088 rad; the paper reads ±0.235 rad off its figure, 0.037 rad (16%) further out
+/// than the orbit of this model with Table 1's parameters (the Galerkin balance of eq. 123 gives
+/// ±0.175, eq. 127 as printed 4.27 with ω = 2πf and 0 with ω = πf; so ±0.235 is not any reading
+/// of the paper's formulas either).
+#[test]
+fn fig20b_orbits_by_newton_shooting() {
+    let plan = Plan::default();
+    let current = Current {
+        kind: CurrentKind::Square,
+        amplitude: 0.17,
+        duty: 0.5,
+    };
+    let n = plan.steps(3.2);
+    assert_eq!(n.get(), 1250);
+    let m = Strobe::new(Params::paper(), TorqueModel::Charges, current, 3.2, n).unwrap();
+    let ics = [[-0.3, 0.5], [0.3, -0.5]];
+    let orbits: Vec<_> = ics
+        .iter()
+        .map(|&ic| {
+            let x = m.iterate(ic, 300).unwrap();
+            shoot(&m, x, 1, &NewtonSettings::default()).unwrap()
+        })
+        .collect();
+    for o in &orbits {
+        assert_eq!(o.period, 1);
+        assert!(o.residual < 1e-12, "residual {}", o.residual);
+        assert!(
+            o.floquet.stable && o.floquet.max_abs < 0.95,
+            "{:?}",
+            o.floquet
+        );
+    }
+    let (a, b) = (&orbits[0], &orbits[1]);
+    let [xa, xb] = [a.points[0], b.points[0]];
+    assert!(
+        (xa[0] + xb[0]).abs() < 1e-12 && (xa[1] + xb[1]).abs() < 1e-12,
+        "mirror images: {xa:?} {xb:?}"
+    );
+    assert!((a.mean_theta + b.mean_theta).abs() < 1e-12 && (a.theta_m - b.theta_m).abs() < 1e-12);
+    assert!(
+        (a.mean_theta + 0.19847236).abs() < 1e-7,
+        "mean θ pinned at −0.19847236 rad: {}",
+        a.mean_theta
+    );
+    // The paper's ±0.235 rad is not this orbit's mean.
+    assert!((a.mean_theta.abs() - 0.235).abs() > 0.03);
+    let records = run(
+        &job(TorqueModel::Charges, CurrentKind::Square, 3.2, 0.17, &ics),
+        &plan,
+        1,
+    );
+    for (o, r) in orbits.iter().zip(&records) {
+        assert_eq!(r.label, 1);
+        assert!(
+            (r.mean_theta - o.mean_theta).abs() < 1e-5,
+            "engine mean {} vs orbit {}",
+            r.mean_theta,
+            o.mean_theta
+        );
+        assert!(
+            (r.amplitude - o.theta_m).abs() < 1e-3,
+            "engine θm {} vs orbit {}",
+            r.amplitude,
+            o.theta_m
+        );
+    }
+    eprintln!(
+        "Fig 20b orbits: x0 {xa:?} / {xb:?}, mean θ {:.7} / {:.7}, θm {:.7}, |μ| {:.4}; engine means {:.7} / {:.7}",
+        a.mean_theta, b.mean_theta, a.theta_m, a.floquet.max_abs, records[0].mean_theta, records[1].mean_theta
+    );
 }
 
 /// A 16×16 map is bit-identical on 1 and 2 threads (and so is every field of every record).

@@ -1,15 +1,16 @@
 //! Per-cell ensembles (`map --ensemble K`): K = 1 is the ordinary map byte for byte, D = 0 gives
 //! confidence 1 everywhere, a sharded and merged ensemble map equals the unsharded one, the
-//! counts add up, and on a 24×24 paper-plane map (charges, sine, K = 6) the cells of confidence 1
-//! on the CPU f64 engine have the same most frequent label on the GPU (≥ 98%).
+//! counts add up, and on a 12×12 map of the paper plane's periodic bands (charges, sine, K = 6) the
+//! cells of confidence 1 on the CPU f64 engine have the same most frequent label on the GPU (≥ 98%,
+//! periodic cells counted apart).
 
 mod common;
 
 use common::{gpu, magpend};
+use magpend::classify::CHAOTIC;
 use magpend::engine::cpu::{CpuEngine, Precision};
 use magpend::engine::{run_job, Counter};
-use magpend::job::Transient;
-use magpend::products::map::{verdict, Ensemble, MapSpec, LABEL_SLOTS};
+use magpend::products::map::{verdict, CellVerdict, Ensemble, MapSpec, LABEL_SLOTS};
 use magpend::verify;
 use std::path::Path;
 
@@ -149,53 +150,117 @@ fn sharded_ensemble_merges_to_the_unsharded_map_and_counts_add_up() {
     assert!(meta.contains("uncertain_share"), "{meta}");
 }
 
-/// The GPU check of ensembles: a 24×24 paper-plane map, charges and sine, K = 6 (offsets
-/// 1e-6 on a circle), run as one job of 3456 instances on each engine. Plan: the cross-check's,
-/// capped at 60 s and 300 periods to keep the suite short (a shorter cap leaves more cells
-/// uncertain, which the test excludes; it does not make the confident ones easier). Measured on
-/// lavapipe 2026-12-16: 571 of 576 cells of confidence 1, GPU mode = f64 mode on all 571 (most of
-/// them chaotic at this cap); 889 s under a load average of 6–13.
+/// The agreement of the GPU's most frequent label with the CPU f64 one, over the cells of
+/// confidence 1 on the CPU.
+#[derive(Debug)]
+struct ModeAgreement {
+    /// Cells of confidence 1 on the CPU f64 engine.
+    confident: usize,
+    /// Those whose mode is a period 1..=10.
+    periodic: usize,
+    /// Confident cells where the GPU mode is the CPU mode.
+    same: usize,
+    /// Confident periodic cells where the GPU mode is the CPU mode.
+    periodic_same: usize,
+}
+
+impl ModeAgreement {
+    /// Counts over the cells' CPU verdicts and the GPU modes (the same cell order).
+    fn of(cpu: &[CellVerdict], gpu_modes: &[i8]) -> Self {
+        let mut a = ModeAgreement {
+            confident: 0,
+            periodic: 0,
+            same: 0,
+            periodic_same: 0,
+        };
+        for (c, &g) in cpu.iter().zip(gpu_modes) {
+            if c.confidence < 1.0 {
+                continue;
+            }
+            let same = usize::from(c.mode == g);
+            a.confident += 1;
+            a.same += same;
+            if c.mode >= 1 {
+                a.periodic += 1;
+                a.periodic_same += same;
+            }
+        }
+        a
+    }
+
+    /// Whether the agreement is what a correct GPU engine gives: at least `min_periodic`
+    /// confident periodic cells (so that an engine that never settles cannot pass on the
+    /// chaotic cells alone), and the GPU mode = the CPU mode on ≥ 98% of the confident periodic
+    /// cells and of all confident cells.
+    fn check(&self, min_periodic: usize) -> Result<(), String> {
+        let share = |a: usize, b: usize| a as f64 / b.max(1) as f64;
+        if self.periodic < min_periodic {
+            return Err(format!(
+                "only {} confident periodic cells (< {min_periodic}): {self:?}",
+                self.periodic
+            ));
+        }
+        if share(self.periodic_same, self.periodic) < 0.98 {
+            return Err(format!(
+                "GPU mode = CPU mode on {} of {} confident periodic cells (< 98%)",
+                self.periodic_same, self.periodic
+            ));
+        }
+        if share(self.same, self.confident) < 0.98 {
+            return Err(format!(
+                "GPU mode = CPU mode on {} of {} confident cells (< 98%)",
+                self.same, self.confident
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The GPU check of ensembles: a 12×12 map (charges, sine) over f 1.2–3.6 Hz × I_m 0.5–5 A, the
+/// window of the paper plane where the 48×48 map shows the period-1 and period-2 bands, K = 6
+/// (offsets 1e-6 on a circle), one job of 864 instances on each engine, under the cross-check's
+/// plan (`verify::check_plan`: 120 s, 600 periods). The whole paper plane at a 60 s cap, as this
+/// test ran before, gave 254 confident cells of 256 of which 3 were periodic (this machine,
+/// 2026-12-18): an engine that never settles would have scored 98.8% there. The test therefore
+/// requires [`MIN_CONFIDENT_PERIODIC`] confident periodic cells and ≥ 98% agreement on them as on
+/// all confident cells, and checks that a GPU answering "chaotic" everywhere fails
+/// ([`ModeAgreement::check`]).
+///
+/// Measured on lavapipe (this machine, 2026-12-18, load average ≈ 16): MEASURED.
 #[test]
 fn confident_cells_agree_between_cpu_f64_and_gpu() {
     let Some(gpu) = gpu() else { return };
-    // 16 cells per axis instead of the 24, for the suite's time (the 24×24 run: above).
-    const N: usize = 16;
+    const N: usize = 12;
     let k = 6;
     let spec = MapSpec::builder()
-        .f(verify::PAPER_F.0, verify::PAPER_F.1, N)
-        .im(verify::PAPER_IM.0, verify::PAPER_IM.1, N)
+        .f(1.2, 3.6, N)
+        .im(0.5, 5.0, N)
         .ensemble(Ensemble::circle(k, 1e-6))
         .build()
         .unwrap();
-    let mut plan = verify::check_plan();
-    if let Transient::Adaptive {
-        max_periods,
-        max_time,
-        ..
-    } = &mut plan.transient
-    {
-        *max_periods = 300;
-        *max_time = 60.0;
-    }
+    let plan = verify::check_plan();
     let job = spec.job();
     assert_eq!(job.instances.len(), N * N * k);
     let cpu = CpuEngine::new(Precision::F64, None).unwrap();
     let on_cpu = run_job(&cpu, &job, &plan, &Counter::default()).unwrap();
     let on_gpu = run_job(&gpu, &job, &plan, &Counter::default()).unwrap();
-    let (mut confident, mut same) = (0, 0);
+    let (mut cpu_verdicts, mut gpu_modes) = (Vec::new(), Vec::new());
     for (i, (c, g)) in on_cpu.chunks(k).zip(on_gpu.chunks(k)).enumerate() {
         let last = plan.schedule(spec.f.centre(i % N)).last;
-        let (vc, vg) = (verdict(c, &plan, last), verdict(g, &plan, last));
-        if vc.confidence == 1.0 {
-            confident += 1;
-            same += usize::from(vc.mode == vg.mode);
-        }
+        cpu_verdicts.push(verdict(c, &plan, last));
+        gpu_modes.push(verdict(g, &plan, last).mode);
     }
-    let share = same as f64 / confident as f64;
-    eprintln!(
-        "ensemble {N}x{N} K={k}: {confident} cells of confidence 1 on CPU f64, GPU mode agrees on {same} ({:.2}%)",
-        100.0 * share
-    );
-    assert!(confident > N * N / 2, "only {confident} confident cells");
-    assert!(share >= 0.98, "{same}/{confident}");
+    let a = ModeAgreement::of(&cpu_verdicts, &gpu_modes);
+    eprintln!("ensemble {N}x{N} K={k}: {a:?}");
+    a.check(MIN_CONFIDENT_PERIODIC).unwrap();
+    // The wrong answer the test exists to catch: an engine that never settles.
+    let never_settles = ModeAgreement::of(&cpu_verdicts, &vec![CHAOTIC; gpu_modes.len()]);
+    let refused = never_settles.check(MIN_CONFIDENT_PERIODIC);
+    eprintln!("a GPU answering chaotic everywhere: {refused:?}");
+    assert!(refused.is_err(), "{never_settles:?}");
 }
+
+/// Confident periodic cells the 12×12 ensemble check needs (measured: MEASURED_P; the bar is
+/// about half of it, so that a change of the plan's cap may move some cells without failing the
+/// test, while 98% of this many cells still means at most one disagreement in fifty).
+const MIN_CONFIDENT_PERIODIC: usize = 40;

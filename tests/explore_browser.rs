@@ -8,6 +8,7 @@
 //! the server opens that map directory instead of computing the small map, and zooms at 32×32
 //! (how the README's docs/explore.png was taken, from a 48×48 paper-plane map).
 
+mod common;
 mod explore_support;
 
 use explore_support::*;
@@ -252,10 +253,10 @@ fn count(img: &image::RgbImage, rect: &Value, pick: impl Fn([u8; 3]) -> bool) ->
 #[test]
 fn headless_chromium_clicks_zooms_cancels_and_sees_the_palette() {
     let Some(binary) = chromium() else {
-        if std::env::var("MAGPEND_REQUIRE_BROWSER").as_deref() == Ok("1") {
-            panic!("MAGPEND_REQUIRE_BROWSER=1 but no chromium on PATH (apt-get install chromium)");
-        }
-        eprintln!("skipped: no chromium on PATH; set MAGPEND_REQUIRE_BROWSER=1 to fail instead");
+        common::skip(
+            "no chromium on PATH (apt-get install chromium)",
+            "MAGPEND_REQUIRE_BROWSER",
+        );
         return;
     };
     let started = Instant::now();

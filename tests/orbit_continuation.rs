@@ -426,12 +426,34 @@ fn exact_amplitude_curve_passes_through_the_fig_6a_orbit() {
         .all(|(e, p)| e.stable == p.floquet.stable && e.im == p.parameter));
 }
 
+/// Feigenbaum's δ.
+const FEIGENBAUM_DELTA: f64 = 4.669_201_609;
+
+/// Whether each ratio of successive doubling intervals is closer to δ than the one before, and
+/// the last within 1.5 of it (measured: 5.66, 0.99 away; the ratios of a cascade converge to δ
+/// geometrically, so the next ones would be closer still).
+fn approaches_feigenbaum(ratios: &[f64]) -> Result<(), String> {
+    let gap: Vec<f64> = ratios
+        .iter()
+        .map(|r| (r - FEIGENBAUM_DELTA).abs())
+        .collect();
+    if !gap.windows(2).all(|w| w[1] < w[0]) {
+        return Err(format!(
+            "ratios {ratios:?} are not each closer to δ = {FEIGENBAUM_DELTA} than the last"
+        ));
+    }
+    match gap.last() {
+        Some(&g) if g < 1.5 => Ok(()),
+        _ => Err(format!("the last of {ratios:?} is not within 1.5 of δ")),
+    }
+}
+
 /// Branch switching along a period-doubling cascade (charges, sine, 5.5 Hz, where the map shows
 /// period 4 next to period 8 and chaos at I_m ≈ 0.19 A): from the period-4 orbit at 0.15 A the
 /// doublings P4→P8→P16→P32→P64→P128 are located on the branches switched to at each doubling.
-/// The ratios of successive doubling intervals fall towards Feigenbaum's δ ≈ 4.669 (measured:
-/// 7.57, 7.21, 5.66; README). A brute-force sweep at 1e-4 A
-/// steps sees P4 up to 0.1860 A, P8 from 0.1861 A and no period ≤ 10 from 0.1899 A.
+/// The ratios of successive doubling intervals approach Feigenbaum's δ ≈ 4.669, each closer than
+/// the one before (measured: 7.57, 7.21, 5.66; README; [`approaches_feigenbaum`]). A brute-force
+/// sweep at 1e-4 A steps sees P4 up to 0.1860 A, P8 from 0.1861 A and no period ≤ 10 from 0.1899 A.
 #[test]
 fn period_doubling_cascade_at_5_5_hz_approaches_feigenbaum() {
     let s = BranchSettings::default();
@@ -461,16 +483,11 @@ fn period_doubling_cascade_at_5_5_hz_approaches_feigenbaum() {
         "{d:?}"
     );
     assert_eq!(c.ratios.len(), 3);
-    assert!(
-        c.ratios.windows(2).all(|w| w[1] < w[0]),
-        "ratios fall: {:?}",
-        c.ratios
-    );
-    assert!(
-        c.ratios[2] > 3.5 && c.ratios[2] < 6.0,
-        "third ratio {:?}",
-        c.ratios
-    );
+    approaches_feigenbaum(&c.ratios).unwrap();
+    // Sequences that fall and end in (3.5, 6) but overshoot δ, or stall, must fail.
+    for wrong in [[7.57, 4.7, 3.6], [7.57, 5.0, 4.0], [7.57, 7.21, 7.0]] {
+        assert!(approaches_feigenbaum(&wrong).is_err(), "{wrong:?}");
+    }
     assert!(
         c.branches
             .iter()

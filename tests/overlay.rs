@@ -149,7 +149,13 @@ fn issue13_overlay_draws_the_curves_over_the_map_figure_and_nothing_else_changes
     assert_eq!(m["command"], "overlay");
     assert_eq!(m["overlay"]["curves"], 2);
     let a = &m["overlay"]["agreement"]["p1_p2"];
-    assert!(a["pairs"].as_u64().unwrap() >= a["near"].as_u64().unwrap());
+    // The pairs are the map's own P1|P2 pairs (the count is checked against the curves'
+    // positions in issue13_agreement_counts_the_boundary_pairs_near_the_curve).
+    assert_eq!(
+        a["pairs"].as_u64(),
+        Some(boundary_pairs(map).0.len() as u64),
+        "{a}"
+    );
     assert_eq!(m["overlay"]["agreement"]["p1_p2"]["within_cells"], 1.5);
     // The map itself is untouched.
     assert!(meta(&map.join("meta.json")).get("overlay").is_none());
@@ -206,7 +212,29 @@ fn issue13_agreement_counts_the_boundary_pairs_near_the_curve() {
         let a = m["overlay"]["agreement"]["p1_p2"].clone();
         (a["near"].as_u64().unwrap(), a["pairs"].as_u64().unwrap())
     };
-    // The map's P1|P2 pairs and where they lie, from label.npy directly.
+    let (mut xs, cols) = boundary_pairs(map);
+    assert!(!xs.is_empty(), "the window has a P1|P2 boundary");
+    // A vertical curve through the pairs' median column explains at least the pairs within 1.5
+    // cells of it; one 12 cells away explains none of those.
+    xs.sort_by(f64::total_cmp);
+    let median = xs[xs.len() / 2];
+    let f_at = |x: f64| 2.6 + x * 0.8 / cols as f64;
+    let near_median = xs.iter().filter(|&&x| (x - median).abs() <= 1.5).count() as u64;
+    let (near, pairs) = share(f_at(median));
+    assert_eq!(pairs, xs.len() as u64);
+    assert_eq!(near, near_median);
+    let far = if median > 12.0 {
+        median - 12.0
+    } else {
+        median + 12.0
+    };
+    let expect_far = xs.iter().filter(|&&x| (x - far).abs() <= 1.5).count() as u64;
+    assert_eq!(share(f_at(far)).0, expect_far);
+}
+
+/// The map's P1|P2 boundary pairs, from label.npy directly: for each, the column (in cells) of
+/// the midpoint of the pair; and the map's number of columns.
+fn boundary_pairs(map: &Path) -> (Vec<f64>, usize) {
     let (labels, shape) = read_labels(&map.join("label.npy"));
     let (rows, cols) = (shape[0], shape[1]);
     let mut xs = Vec::new();
@@ -231,23 +259,7 @@ fn issue13_agreement_counts_the_boundary_pairs_near_the_curve() {
             }
         }
     }
-    assert!(!xs.is_empty(), "the window has a P1|P2 boundary");
-    // A vertical curve through the pairs' median column explains at least the pairs within 1.5
-    // cells of it; one 12 cells away explains none of those.
-    xs.sort_by(f64::total_cmp);
-    let median = xs[xs.len() / 2];
-    let f_at = |x: f64| 2.6 + x * 0.8 / cols as f64;
-    let near_median = xs.iter().filter(|&&x| (x - median).abs() <= 1.5).count() as u64;
-    let (near, pairs) = share(f_at(median));
-    assert_eq!(pairs, xs.len() as u64);
-    assert_eq!(near, near_median);
-    let far = if median > 12.0 {
-        median - 12.0
-    } else {
-        median + 12.0
-    };
-    let expect_far = xs.iter().filter(|&&x| (x - far).abs() <= 1.5).count() as u64;
-    assert_eq!(share(f_at(far)).0, expect_far);
+    (xs, cols)
 }
 
 fn read_labels(path: &Path) -> (Vec<i8>, Vec<usize>) {

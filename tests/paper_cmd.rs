@@ -1,7 +1,79 @@
 //! `magpend paper --quick` writes every figure it lists, a caption file per figure and an index page
-//! that references them (issue: section 5 figures 2–8, 16, 17, 19, 20).
+//! that references them (the paper's figures 2–8, 16, 17, 19, 20), and each figure shows data: the
+//! coloured curves of a plot spread over its plot area, the palette's colours covering a map.
 
+use magpend::render::palette;
 use std::process::Command;
+
+/// What a figure's pixels show.
+#[derive(Debug)]
+struct Ink {
+    /// Cells of an 8 × 8 grid over the image that hold ≥ 20 chromatic pixels (max − min channel
+    /// > 80: the data's colours, not the black, greys and white of axes, grid lines and text): a
+    /// legend fills a few, curves drawn across the plot many.
+    cells: usize,
+    /// Share of the pixels in one of the map palette's colours (period 1–4, chaotic).
+    palette: f64,
+    /// Distinct palette colours with ≥ 1% of the pixels each.
+    palette_colours: usize,
+}
+
+impl Ink {
+    fn of(img: &image::RgbImage) -> Self {
+        let (w, h) = img.dimensions();
+        let mut cells = [[0usize; 8]; 8];
+        let colours = [
+            palette::PERIOD_1,
+            palette::PERIOD_2,
+            palette::PERIOD_3,
+            palette::PERIOD_4,
+            palette::CHAOTIC,
+        ];
+        let mut in_palette = [0usize; 5];
+        for (x, y, p) in img.enumerate_pixels() {
+            let [r, g, b] = p.0;
+            if r.max(g).max(b) - r.min(g).min(b) > 80 {
+                cells[(y * 8 / h) as usize][(x * 8 / w) as usize] += 1;
+            }
+            if let Some(k) = colours.iter().position(|c| *c == p.0) {
+                in_palette[k] += 1;
+            }
+        }
+        let total = (w * h) as f64;
+        Ink {
+            cells: cells.iter().flatten().filter(|&&c| c >= 20).count(),
+            palette: in_palette.iter().sum::<usize>() as f64 / total,
+            palette_colours: in_palette
+                .iter()
+                .filter(|&&n| n as f64 >= 0.01 * total)
+                .count(),
+        }
+    }
+
+    /// Whether a plot shows its data: chromatic pixels in at least [`MIN_CELLS`] cells.
+    fn plot_shows_data(&self) -> bool {
+        self.cells >= MIN_CELLS
+    }
+
+    /// Whether a map shows its cells: ≥ [`MIN_PALETTE`] of the image in palette colours, at
+    /// least two of them.
+    fn map_shows_cells(&self) -> bool {
+        self.palette >= MIN_PALETTE && self.palette_colours >= 2
+    }
+}
+
+/// Cells of the 8 × 8 grid a plot's data must reach: between the at most 6 a legend box reaches
+/// alone and the fewest the plots reach (measured on `paper --quick`, this machine, 2026-12-18:
+/// 15 (fig06a-b, a spectrum) to 36 cells for the panels of Figs 2–8 and 16a's plots).
+const MIN_CELLS: usize = 10;
+/// Share of a map figure in palette colours (about half of the image is plot area; measured
+/// MEAS_PALETTE).
+const MIN_PALETTE: f64 = 0.3;
+
+/// The panels drawn as maps (the rest are plots): Figs 16 and 17, and Fig 16a with its curves.
+fn is_map(png: &str) -> bool {
+    png.starts_with("fig16-") || png.starts_with("fig17-") || png == "fig16a-curves.png"
+}
 
 #[test]
 fn paper_quick_writes_every_listed_figure_and_the_index() {
@@ -51,10 +123,41 @@ fn paper_quick_writes_every_listed_figure_and_the_index() {
                 img.width() > 300 && img.height() > 200,
                 "{png} is too small to be a figure"
             );
+            let ink = Ink::of(&img.to_rgb8());
+            eprintln!("{png}: {ink:?}");
+            if is_map(png) {
+                assert!(ink.map_shows_cells(), "{png} shows no map: {ink:?}");
+            } else {
+                assert!(ink.plot_shows_data(), "{png} shows no data: {ink:?}");
+            }
             assert!(
                 index.contains(&format!("src=\"{png}\"")),
                 "{png} not in the index"
             );
         }
     }
+}
+
+/// The figure checks fail on a blank image and on axes with only a legend in colour.
+#[test]
+fn figure_checks_refuse_a_blank_figure_and_a_legend_alone() {
+    let blank = image::RgbImage::from_pixel(900, 650, image::Rgb([255, 255, 255]));
+    let ink = Ink::of(&blank);
+    assert!(!ink.plot_shows_data() && !ink.map_shows_cells(), "{ink:?}");
+    // Black axes and grey grid lines, and a legend box of 300 × 70 px with two colour swatches.
+    let mut legend = blank.clone();
+    for x in 0..900 {
+        for y in [80, 320, 560] {
+            legend.put_pixel(x, y, image::Rgb([0, 0, 0]));
+            legend.put_pixel(x, y + 1, image::Rgb([200, 200, 200]));
+        }
+    }
+    for x in 580..880 {
+        for y in 50..120 {
+            let c = if y < 85 { [30, 60, 200] } else { [200, 40, 30] };
+            legend.put_pixel(x, y, image::Rgb(c));
+        }
+    }
+    let ink = Ink::of(&legend);
+    assert!(!ink.plot_shows_data() && !ink.map_shows_cells(), "{ink:?}");
 }

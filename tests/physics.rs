@@ -150,17 +150,47 @@ fn square_current_switches_exactly_on_step_boundaries() {
     assert_eq!(c.on_steps(n) * 2, n, "d = 0.5 switches at exactly T/2");
 }
 
-/// The f32 path follows the f64 reference closely over a few periods.
+/// The f32 path follows the f64 reference closely over a few periods, in both components
+/// (charges, sine, 3.2 Hz, 0.2 A from (0.1, 0), 1250 steps per period, compared at each of the
+/// first five periods). Measured (this machine, 2026-12-18): |Δθ| ≤ 1.7e-7 rad, |Δω| ≤ 5.7e-6
+/// rad/s. Bounds: 10× those, rounded (2e-6 rad, 5e-5 rad/s), room for another order of
+/// evaluation while an f32 path with a coefficient off by 1e-5 relative fails (checked: I_m moved
+/// by 1e-5 relative in the f32 run).
 #[test]
 fn f32_path_tracks_f64_over_a_few_periods() {
     let p = Params::paper();
-    let c = Current {
+    let n = StepsPerPeriod::for_frequency(3.2, 2.5e-4, 400);
+    let current = |im: f64| Current {
         kind: CurrentKind::Sine,
-        amplitude: 0.2,
+        amplitude: im,
         duty: 0.5,
     };
-    let n = StepsPerPeriod::for_frequency(3.2, 2.5e-4, 400);
-    let a = Driven::<f64, Charges>::new(Coeffs::new(&p), c, 3.2, n).periods([0.1, 0.0], 5);
-    let b = Driven::<f32, Charges>::new(Coeffs::new(&p), c, 3.2, n).periods([0.1, 0.0], 5);
-    assert!((a[0] - b[0] as f64).abs() < 1e-3, "{a:?} vs {b:?}");
+    // The largest |Δθ|, |Δω| over the first five periods, f32 at amplitude `im32` vs f64 at 0.2 A.
+    let worst = |im32: f64| {
+        let a = Driven::<f64, Charges>::new(Coeffs::new(&p), current(0.2), 3.2, n);
+        let b = Driven::<f32, Charges>::new(Coeffs::new(&p), current(im32), 3.2, n);
+        let (mut x, mut y) = ([0.1f64, 0.0], [0.1f32, 0.0]);
+        let mut err = [0.0f64; 2];
+        for _ in 0..5 {
+            x = a.periods(x, 1);
+            y = b.periods(y, 1);
+            for k in 0..2 {
+                err[k] = err[k].max((x[k] - y[k] as f64).abs());
+            }
+        }
+        err
+    };
+    let within = |e: [f64; 2]| e[0] < 2e-6 && e[1] < 5e-5;
+    let e = worst(0.2);
+    assert!(
+        within(e),
+        "f32 vs f64: |Δθ| {:.1e} rad, |Δω| {:.1e} rad/s",
+        e[0],
+        e[1]
+    );
+    let off = worst(0.2 * (1.0 + 1e-5));
+    assert!(
+        !within(off),
+        "an f32 path with I_m off by 1e-5 passes: {off:?}"
+    );
 }
