@@ -10,8 +10,8 @@ use magpend::orbit::curve::command::{run_curves, CurvesRequest, CurvesStart};
 use magpend::orbit::curve::inputs::{BifurcationEntry, BifurcationsFile};
 use magpend::orbit::curve::{crossings, trace, Curve, CurveSettings, ParamBox, Seed};
 use magpend::orbit::{
-    continue_orbit, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction, Parameter,
-    Strobe,
+    continue_orbit, flow, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction,
+    Parameter, Strobe,
 };
 
 /// The one-sided period-1 orbit of charges/sine at 3.2 Hz, 0.8 A (tests/orbit.rs).
@@ -212,13 +212,16 @@ fn issue13_curves_unchanged_when_dt_max_is_halved() {
     }
 }
 
-/// The multipliers of P^p at `x` on `map`, recomputed independently of the tracer and of the
-/// variational equations: the monodromy by central differences of P^p itself (steps 1e-6 rad in
-/// θ and 1e-5 rad/s in ω, as tests/orbit.rs checks the variational monodromy), its eigenvalues
-/// from the trace and determinant; with |P^p(x) − x|.
-fn recomputed_multipliers(map: &Strobe, x: [f64; 2], p: usize) -> ([(f64, f64); 2], f64) {
-    let image = map.iterate(x, p).expect("the point does not diverge");
-    let residual = (image[0] - x[0]).hypot(image[1] - x[1]);
+/// The multipliers of P^p at `x` on `map`, recomputed at that point independently of the tracer:
+/// from the variational equations ([`flow`]: the monodromy M and det M as the product of the
+/// steps' determinants, eigenvalues from trace and det), and from central differences of P^p
+/// itself (steps 1e-6 rad in θ and 1e-5 rad/s in ω, as tests/orbit.rs checks the variational
+/// monodromy, independent of the variational code but only to about 1e-4 here); with
+/// |P^p(x) − x|.
+fn recomputed_multipliers(map: &Strobe, x: [f64; 2], p: usize) -> Recomputed {
+    let fl = flow(map, x, p).expect("the point does not diverge");
+    let residual = (fl.x[0] - x[0]).hypot(fl.x[1] - x[1]);
+    let variational = roots(fl.m[(0, 0)] + fl.m[(1, 1)], fl.det);
     let mut m = [[0.0; 2]; 2];
     for (j, h) in [(0, 1e-6), (1, 1e-5)] {
         let (mut a, mut b) = (x, x);
@@ -229,15 +232,31 @@ fn recomputed_multipliers(map: &Strobe, x: [f64; 2], p: usize) -> ([(f64, f64); 
             m[i][j] = (pa[i] - pb[i]) / (2.0 * h);
         }
     }
-    let half_tr = 0.5 * (m[0][0] + m[1][1]);
-    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let differences = roots(m[0][0] + m[1][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]);
+    Recomputed {
+        variational,
+        differences,
+        residual,
+    }
+}
+
+/// The multipliers recomputed at a curve point, as (re, im).
+#[derive(Debug)]
+struct Recomputed {
+    variational: [(f64, f64); 2],
+    differences: [(f64, f64); 2],
+    residual: f64,
+}
+
+/// The roots of μ² − tr μ + det.
+fn roots(tr: f64, det: f64) -> [(f64, f64); 2] {
+    let half_tr = 0.5 * tr;
     let disc = half_tr * half_tr - det;
-    let mu = if disc >= 0.0 {
+    if disc >= 0.0 {
         [(half_tr + disc.sqrt(), 0.0), (half_tr - disc.sqrt(), 0.0)]
     } else {
         [(half_tr, (-disc).sqrt()), (half_tr, -(-disc).sqrt())]
-    };
-    (mu, residual)
+    }
 }
 
 /// The distance of the nearest of `mu` to `target` (on the real axis).
@@ -250,15 +269,19 @@ fn nearest(mu: &[(f64, f64); 2], target: f64) -> f64 {
 /// Every point of a traced curve solves its equations: the period-p orbit with the critical
 /// multiplier (−1 on a period-doubling curve, +1 on a fold curve), and the curve stays in its box
 /// and ends on its edges here. The tracer's own multipliers are within 1e-8 of it; recomputed
-/// at each point independently ([`recomputed_multipliers`]: P^p(x) = x to 1e-9, and a multiplier
-/// within 1e-6 of the critical one, while the other critical value is far from both). Measured
-/// (this machine, 2026-12-18): MEAS_CRIT. A point 1e-4 Hz off its curve
-/// moves the critical multiplier by about MEAS_OFF, so the 1e-6 bar catches it.
+/// at each point ([`recomputed_multipliers`]): P^p(x) = x to 1e-9, a multiplier from the
+/// variational equations within 1e-6 of the critical one (the other critical value far from
+/// both) and one from differences of P^p within 1e-3. Measured (this machine, 2026-12-18), on
+/// 86 points: |μ ∓ 1| ≤ 8.0e-11 from the variational equations and ≤ 1.1e-4 by differences,
+/// |P^p(x) − x| ≤ 4.3e-12. The bars: 1e-6, the issue's, 10⁴ times the measured and 25 times below
+/// the smallest move of the critical multiplier at a point 1e-4 Hz off its curve (2.6e-5, up to
+/// 9.6e-2); 1e-3 by differences, 9 times the measured; 1e-9 for the residual, over 200 times
+/// the measured.
 #[test]
 fn issue13_traced_points_have_the_critical_multiplier() {
     let n = steps(2.5e-4);
     let list = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
-    let (mut worst_mu, mut worst_residual, mut points) = (0.0f64, 0.0f64, 0);
+    let (mut worst_mu, mut worst_fd, mut worst_residual, mut points) = (0.0f64, 0.0f64, 0.0f64, 0);
     for b in of_kind(&list, BifurcationKind::PeriodDoubling)
         .into_iter()
         .chain(of_kind(&list, BifurcationKind::Fold))
@@ -277,19 +300,23 @@ fn issue13_traced_points_have_the_critical_multiplier() {
                 .map(|x| (x.re - mu).hypot(x.im))
                 .fold(f64::INFINITY, f64::min);
             assert!(d < 1e-8, "{:?} at ({}, {}): {m:?}", b.kind, p.f, p.im);
-            let (again, residual) =
-                recomputed_multipliers(&map(p.f, p.im, n), [p.theta, p.omega], b.period);
-            let d = nearest(&again, mu);
+            let again = recomputed_multipliers(&map(p.f, p.im, n), [p.theta, p.omega], b.period);
+            let d = nearest(&again.variational, mu);
+            let fd = nearest(&again.differences, mu);
             assert!(
-                residual < 1e-9 && d < 1e-6 && nearest(&again, -mu) > 0.1,
-                "{:?} at ({}, {}): recomputed multipliers {again:?} (|μ − {mu}| = {d:.1e}), \
-                 |P^p(x) − x| = {residual:.1e}; the tracer's {m:?}",
+                again.residual < 1e-9
+                    && d < 1e-6
+                    && fd < 1e-3
+                    && nearest(&again.variational, -mu) > 0.1,
+                "{:?} at ({}, {}): recomputed {again:?} (|μ − {mu}| = {d:.1e}, by differences \
+                 {fd:.1e}); the tracer's {m:?}",
                 b.kind,
                 p.f,
                 p.im
             );
             worst_mu = worst_mu.max(d);
-            worst_residual = worst_residual.max(residual);
+            worst_fd = worst_fd.max(fd);
+            worst_residual = worst_residual.max(again.residual);
             points += 1;
         }
         for e in &c.ends {
@@ -297,7 +324,8 @@ fn issue13_traced_points_have_the_critical_multiplier() {
         }
     }
     eprintln!(
-        "{points} curve points: recomputed |μ ∓ 1| ≤ {worst_mu:.1e}, |P^p(x) − x| ≤ {worst_residual:.1e}"
+        "{points} curve points: recomputed |μ ∓ 1| ≤ {worst_mu:.1e} (by differences \
+         {worst_fd:.1e}), |P^p(x) − x| ≤ {worst_residual:.1e}"
     );
     assert!(points > 0);
 }
