@@ -491,10 +491,10 @@ fn multistability_counts_coexisting_attractors_per_cell() {
 
 /// The CPU f32 engine is the GPU shaders' twin: on the 6 × 6 Fig 20b grid it finds the same two
 /// attractors with the same means (to 1e-3 rad) and sends the cells to the same basins. Measured
-/// (this machine, 2026-12-18): MEAS_SAME of 36 cells in the same basin in f32 and f64. Asserted: at
-/// least [`MIN_SAME_BASIN`] (the cells that differ lie on the basin boundary, where f32 round-off
-/// may tip the transient); an f32 engine that sent every cell to one basin would score about
-/// half, and is checked to fail.
+/// (this machine, 2026-12-18, twice): 36 of 36 cells in the same basin in f32 and f64. Asserted:
+/// at least [`MIN_SAME_BASIN`] = 32, leaving room for 4 cells on the basin boundary, where f32
+/// round-off may tip the transient; an f32 engine that sent every cell to one basin scores 18
+/// (the basins split the grid in half) and is checked to fail.
 #[test]
 fn fig20b_basins_agree_in_f32() {
     let (a, b) = (fig20b(6, Precision::F64), fig20b(6, Precision::F32));
