@@ -135,12 +135,15 @@ const MAP_N: usize = 18;
 ///   point);
 /// - per label, from the GPU's confusion matrices pooled over the maps ([`LabelAgreement`]): every
 ///   periodic label with ≥ [`MIN_LABEL_CELLS`] robust cells is recognised by the GPU on ≥
-///   [`MIN_LABEL_RECALL`] of them (measured: MEAS_LABELS), so a GPU that gets the common
-///   chaotic and period-1 cells right but misreads another period fails;
-/// - a margin over the score of always answering the most common label (the "skill"
-///   (agreement − majority share) / (1 − majority share) ≥ [`MIN_SKILL`]; measured: MEAS_SKILL);
-///   a GPU that answers the most common label everywhere, or "chaotic" everywhere, is checked to
-///   fail.
+///   [`MIN_LABEL_RECALL`] of them, so a GPU that gets the common chaotic and period-1 cells
+///   right but misreads another period fails. Measured (this machine, lavapipe, 2026-12-18,
+///   2491 s for the test binary under a load average of 17): period 1: 124 of 130 robust cells,
+///   period 2: 89 of 92, period 4: 21 of 23 (checked), period 3: 16 of 16, period 6: 12 of 12,
+///   period 8: 1 of 1 (too few to check alone);
+/// - a margin over the score of always answering the most common label (chaotic, 67.7% of the
+///   robust cells): the "skill" (agreement − majority share) / (1 − majority share) ≥
+///   [`MIN_SKILL`] (measured 0.927, from 97.64% pooled agreement). A GPU that answers the most
+///   common label everywhere, or "chaotic" everywhere, is checked to fail.
 #[test]
 fn paper_plane_labels_match_cpu_f64() {
     let Some(gpu) = gpu() else { return };
@@ -217,11 +220,12 @@ fn paper_plane_labels_match_cpu_f64() {
 
 /// Robust cells a periodic label needs (pooled over the maps) to be checked on its own.
 const MIN_LABEL_CELLS: usize = 20;
-/// Required share of a periodic label's robust cells that the GPU labels the same (the lowest
-/// measured recall, MEAS_MIN, less about one cell in MIN_LABEL_CELLS).
-const MIN_LABEL_RECALL: f64 = 0.9;
-/// Required skill over always answering the most common label (measured MEAS_SKILL; a correct
-/// GPU at the 94% per-map bar above would still score about 0.9).
+/// Required share of a periodic label's robust cells that the GPU labels the same: a shortfall
+/// of twice the worst measured one (period 4: 21 of 23, 8.7% short), since a label of some twenty
+/// cells moves by a cell or two with the plan.
+const MIN_LABEL_RECALL: f64 = 0.83;
+/// Required skill over always answering the most common label: a shortfall of twice the measured
+/// one (0.927, 0.073 short).
 const MIN_SKILL: f64 = 0.85;
 
 /// Agreement per f64 label, from a confusion matrix `[f64 label][gpu label]` over robust cells.

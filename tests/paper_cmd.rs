@@ -8,9 +8,9 @@ use std::process::Command;
 /// What a figure's pixels show.
 #[derive(Debug)]
 struct Ink {
-    /// Cells of an 8 × 8 grid over the image that hold ≥ 20 chromatic pixels (max − min channel
-    /// > 80: the data's colours, not the black, greys and white of axes, grid lines and text): a
-    /// legend fills a few, curves drawn across the plot many.
+    /// Cells of an 8 × 8 grid over the image that hold ≥ 20 chromatic pixels (whose largest and
+    /// smallest channels differ by more than 80: the data's colours, not the black, greys and
+    /// white of axes, grid lines and text): a legend fills a few, curves across the plot many.
     cells: usize,
     /// Share of the pixels in one of the map palette's colours (period 1–4, chaotic).
     palette: f64,
