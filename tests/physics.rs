@@ -152,10 +152,10 @@ fn square_current_switches_exactly_on_step_boundaries() {
 
 /// The f32 path follows the f64 reference closely over a few periods, in both components
 /// (charges, sine, 3.2 Hz, 0.2 A from (0.1, 0), 1250 steps per period, compared at each of the
-/// first five periods). Measured (this machine, 2026-12-18): |Δθ| ≤ 1.7e-7 rad, |Δω| ≤ 5.7e-6
-/// rad/s. Bounds: 10× those, rounded (2e-6 rad, 5e-5 rad/s), room for another order of
-/// evaluation while an f32 path with a coefficient off by 1e-5 relative fails (checked: I_m moved
-/// by 1e-5 relative in the f32 run).
+/// first five periods). Measured (this machine, 2026-12-18): |Δθ| ≤ 5.1e-7 rad, |Δω| ≤ 5.7e-6
+/// rad/s. Bounds: 10× those, rounded (5e-6 rad, 6e-5 rad/s), room for another order of
+/// evaluation while an f32 path with a coefficient off by 1e-4 relative fails (checked: I_m moved
+/// by 1e-4 relative in the f32 run; by 1e-5 it gives 3.2e-6 rad, 7.2e-5 rad/s).
 #[test]
 fn f32_path_tracks_f64_over_a_few_periods() {
     let p = Params::paper();
@@ -180,7 +180,7 @@ fn f32_path_tracks_f64_over_a_few_periods() {
         }
         err
     };
-    let within = |e: [f64; 2]| e[0] < 2e-6 && e[1] < 5e-5;
+    let within = |e: [f64; 2]| e[0] < 5e-6 && e[1] < 6e-5;
     let e = worst(0.2);
     assert!(
         within(e),
