@@ -12,9 +12,9 @@
 //! The 90% is therefore not reached on grids this fine. Asserted, instead of a share tuned
 //! to the measured one: every P1|P2 pair the curve does not explain touches an isolated period-2
 //! cell (one whose neighbours in the grid are all period 1), counted from the map's label.npy
-//! (measured 2026-12-18: 31 pairs near the curve, the other 8 all touch isolated period-2 cells:
-//! two such cells, four pairs each), and a curve moved 4 cells away explains almost none of the
-//! boundary, so that it fails the same check.
+//! (measured 2026-12-18: 31 of the 39 pairs near the curve, the other 8 all touch isolated
+//! period-2 cells), and a curve moved 4 cells away explains almost none of the boundary, so that
+//! it fails the same check.
 
 mod common;
 
