@@ -64,10 +64,11 @@ impl Ink {
 
 /// Cells of the 8 × 8 grid a plot's data must reach: between the at most 6 a legend box reaches
 /// alone and the fewest the plots reach (measured on `paper --quick`, this machine, 2026-12-18:
-/// 15 (fig06a-b, a spectrum) to 36 cells for the panels of Figs 2–8 and 16a's plots).
+/// 15 (fig06a-b, a spectrum) to 36 cells for the plots of Figs 2–8, 16a, 19 and 20).
 const MIN_CELLS: usize = 10;
-/// Share of a map figure in palette colours (about half of the image is plot area; measured
-/// MEAS_PALETTE).
+/// Share of a map figure in palette colours: about half the measured 55–59% (4 or 5 palette
+/// colours each, Figs 16, 17 and 16a with curves; the plot area is some 60% of the image), so a
+/// map with a third of its cells blank or in a foreign colour fails.
 const MIN_PALETTE: f64 = 0.3;
 
 /// The panels drawn as maps (the rest are plots): Figs 16 and 17, and Fig 16a with its curves.
