@@ -68,7 +68,7 @@ impl Ink {
 const MIN_CELLS: usize = 10;
 /// Share of a map figure in palette colours: about half the measured 55–59% (4 or 5 palette
 /// colours each, Figs 16, 17 and 16a with curves; the plot area is some 60% of the image), so a
-/// map with a third of its cells blank or in a foreign colour fails.
+/// map with half of its cells blank or in a foreign colour fails.
 const MIN_PALETTE: f64 = 0.3;
 
 /// The panels drawn as maps (the rest are plots): Figs 16 and 17, and Fig 16a with its curves.
