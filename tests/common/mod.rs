@@ -25,7 +25,7 @@ pub fn skip(missing: &str, require: &str) {
     let test = std::thread::current().name().unwrap_or("a test").to_owned();
     let _ = writeln!(
         std::io::stderr().lock(),
-        "SKIPPED {test}: {missing}; it did not run (set {require}=1 to make this a failure)"
+        "SKIPPED {test}: {missing}; the check that needs it did not run (set {require}=1 to fail)"
     );
 }
 
