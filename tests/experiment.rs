@@ -1,0 +1,6 @@
+//! Measured records and experiment files: what is refused (and how it is said), classification
+//! of records, and the comparison of records with the models.
+
+mod experiment {
+    pub mod refusals;
+}
