@@ -3,4 +3,5 @@
 
 mod experiment {
     pub mod refusals;
+    pub mod synth;
 }

@@ -404,29 +404,30 @@ fn entry(
         )
     };
     let periodic = matches!(drive_kind, DriveKind::Sine | DriveKind::Square);
-    let f =
-        match (&e.f, drive_kind) {
-            (Some(f), _) if !(f.get_ref().is_finite() && *f.get_ref() > 0.0) => {
-                return r.at(
-                    f.span(),
-                    Refusal::OutOfRange,
-                    format!("f = {}: expected a frequency > 0 Hz", num(*f.get_ref())),
-                )
-            }
-            (Some(f), DriveKind::Off) => {
-                conflict(f.span(), "f", "current = \"off\" (a free decay)")?;
-                None
-            }
-            (Some(f), _) => Some(*f.get_ref()),
-            (None, _) if periodic => return r.at(
+    let f = match (&e.f, drive_kind) {
+        (Some(f), _) if !(f.get_ref().is_finite() && *f.get_ref() > 0.0) => {
+            return r.at(
+                f.span(),
+                Refusal::OutOfRange,
+                format!("f = {}: expected a frequency > 0 Hz", num(*f.get_ref())),
+            )
+        }
+        (Some(f), DriveKind::Off) => {
+            conflict(f.span(), "f", "current = \"off\" (a free decay)")?;
+            None
+        }
+        (Some(f), _) => Some(*f.get_ref()),
+        (None, _) if periodic => {
+            return r.at(
                 cur.span(),
                 Refusal::NoFrequency,
                 format!(
                     "current = \"{dk}\" without f: expected f = FREQUENCY (Hz) in this [[record]]"
                 ),
-            ),
-            (None, _) => None,
-        };
+            )
+        }
+        (None, _) => None,
+    };
     if kind == RecordKind::Amplitude && !periodic {
         return r.at(
             cur.span(),
@@ -434,37 +435,38 @@ fn entry(
             format!("an amplitude record with current = \"{dk}\": expected sine or square (a swept amplitude at one frequency)"),
         );
     }
-    let im =
-        match (&e.im, drive_kind, kind) {
-            (Some(i), _, _) if !i.get_ref().is_finite() => {
-                return r.at(
-                    i.span(),
-                    Refusal::OutOfRange,
-                    format!("im = {}: expected a finite current (A)", num(*i.get_ref())),
-                )
-            }
-            (Some(i), DriveKind::Off, _) => {
-                conflict(i.span(), "im", "current = \"off\" (a free decay)")?;
-                0.0
-            }
-            (Some(i), _, RecordKind::Amplitude) => {
-                conflict(
-                    i.span(),
-                    "im",
-                    "kind = \"amplitude\" (its im column gives each point's)",
-                )?;
-                0.0
-            }
-            (Some(i), _, _) => *i.get_ref(),
-            (None, DriveKind::Off, _) | (None, _, RecordKind::Amplitude) => 0.0,
-            (None, _, _) => return r.at(
+    let im = match (&e.im, drive_kind, kind) {
+        (Some(i), _, _) if !i.get_ref().is_finite() => {
+            return r.at(
+                i.span(),
+                Refusal::OutOfRange,
+                format!("im = {}: expected a finite current (A)", num(*i.get_ref())),
+            )
+        }
+        (Some(i), DriveKind::Off, _) => {
+            conflict(i.span(), "im", "current = \"off\" (a free decay)")?;
+            0.0
+        }
+        (Some(i), _, RecordKind::Amplitude) => {
+            conflict(
+                i.span(),
+                "im",
+                "kind = \"amplitude\" (its im column gives each point's)",
+            )?;
+            0.0
+        }
+        (Some(i), _, _) => *i.get_ref(),
+        (None, DriveKind::Off, _) | (None, _, RecordKind::Amplitude) => 0.0,
+        (None, _, _) => {
+            return r.at(
                 cur.span(),
                 Refusal::NoAmplitude,
                 format!(
                     "current = \"{dk}\" without im: expected im = AMPLITUDE (A) in this [[record]]"
                 ),
-            ),
-        };
+            )
+        }
+    };
     let duty = match &e.duty {
         None => 0.5,
         Some(d) if drive_kind != DriveKind::Square => {

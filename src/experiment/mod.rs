@@ -10,6 +10,7 @@
 pub mod error;
 pub mod file;
 pub mod record;
+pub mod synth;
 
 pub use error::{InputError, Refusal};
 pub use file::{Data, Drive, DriveKind, Entry, Experiment, RecordKind};
