@@ -2,6 +2,7 @@
 //! of records, and the comparison of records with the models.
 
 mod experiment {
+    pub mod classify;
     pub mod refusals;
     pub mod synth;
 }

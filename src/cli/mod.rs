@@ -2,7 +2,9 @@
 
 pub mod basins;
 pub mod bench;
+pub mod classify;
 pub mod common;
+pub mod compare;
 pub mod continue_cmd;
 pub mod convert;
 pub mod curves;
@@ -51,6 +53,10 @@ enum Command {
     Sweep(sweep::SweepCmd),
     /// One trajectory: trajectory.csv, poincare.csv, phase.png, spectrum.png, meta.json.
     Simulate(simulate::SimulateCmd),
+    /// The period of a measured record (1-10, 0 chaotic) with tolerances from its encoder and noise: classify.json, strobe.csv, phase.png.
+    Classify(classify::ClassifyCmd),
+    /// Each record of an experiment beside the models' simulations of its drive (Figs 22-25), with discrepancies: compare.json, compare.csv, compare-NAME.png.
+    Compare(compare::CompareCmd),
     /// A periodic orbit by Newton–shooting on the stroboscopic map, with its Floquet multipliers and
     /// stability: orbit.json, phase.png.
     Orbit(orbit::OrbitCmd),
@@ -106,6 +112,8 @@ impl Cli {
             Command::Basins(c) => c.run(),
             Command::Sweep(c) => c.run(),
             Command::Simulate(c) => c.run(),
+            Command::Classify(c) => c.run(),
+            Command::Compare(c) => c.run(),
             Command::Orbit(c) => c.run(),
             Command::Continue(c) => c.run(),
             Command::Curves(c) => c.run(),

@@ -7,9 +7,13 @@
 //!
 //! Layer 4: imports integrate, model, classify, job and io; nothing above.
 
+pub mod classify;
 pub mod error;
 pub mod file;
+pub mod portrait;
 pub mod record;
+pub mod smooth;
+pub mod strobe;
 pub mod synth;
 
 pub use error::{InputError, Refusal};

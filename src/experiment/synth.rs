@@ -382,28 +382,50 @@ pub fn synthesize(params: &Params, spec: &SynthSpec) -> Result<Synthetic, SynthE
     )?;
     let theta: Vec<f64> = states.iter().map(|x| x[0]).collect();
     let omega: Vec<f64> = states.iter().map(|x| x[1]).collect();
-    let measured = theta
-        .iter()
-        .map(|&th| {
-            let v = th + spec.noise * rng.normal();
-            spec.resolution.map_or(v, |q| (v / q).round() * q)
-        })
-        .collect();
-    let record = Record {
-        source: "synthetic".into(),
-        lines: (0..t.len()).collect(),
-        t,
-        theta: measured,
-        current: None,
-        resolution: spec.resolution,
-        comments: describe(params, spec),
-    };
-    Ok(Synthetic {
-        record,
+    let mut out = Synthetic {
+        record: Record {
+            source: "synthetic".into(),
+            lines: (0..t.len()).collect(),
+            t,
+            theta: Vec::new(),
+            current: None,
+            resolution: spec.resolution,
+            comments: describe(params, spec),
+        },
         theta,
         omega,
         steps,
-    })
+    };
+    out.record.theta = out.measure(spec.noise, spec.resolution, &mut rng);
+    Ok(out)
+}
+
+impl Synthetic {
+    /// θ as an encoder of step `resolution` (rad; none: not quantised) would read the exact θ
+    /// with Gaussian noise of standard deviation `noise` (rad) added first.
+    pub fn measure(&self, noise: f64, resolution: Option<f64>, rng: &mut Rng) -> Vec<f64> {
+        self.theta
+            .iter()
+            .map(|&th| {
+                let v = th + noise * rng.normal();
+                resolution.map_or(v, |q| (v / q).round() * q)
+            })
+            .collect()
+    }
+
+    /// The same samples measured again with another noise, resolution and seed (the comment
+    /// line of the measurement says so).
+    pub fn remeasured(&self, noise: f64, resolution: Option<f64>, seed: u64) -> Record {
+        let mut r = self.record.clone();
+        r.theta = self.measure(noise, resolution, &mut Rng::new(seed));
+        r.resolution = resolution;
+        r.comments.retain(|c| !c.contains("mean sample rate"));
+        r.comments.push(format!(
+            "synthetic: re-measured with noise {noise} rad, quantised to {} rad, seed {seed}",
+            resolution.map_or("none".into(), |q| format!("{q:.6e}"))
+        ));
+        r
+    }
 }
 
 /// The comment lines of a synthetic record: that it is synthetic, how and from what.

@@ -5,6 +5,8 @@
 
 pub mod basin_metrics;
 pub mod basins;
+pub mod classify;
+pub mod compare;
 pub mod driver;
 pub mod hb;
 pub mod map;
