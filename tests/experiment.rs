@@ -3,6 +3,8 @@
 
 mod experiment {
     pub mod classify;
+    pub mod cli;
+    pub mod compare;
     pub mod refusals;
     pub mod synth;
 }

@@ -5,7 +5,7 @@ use super::common::EngineArgs;
 use super::parse;
 use super::progress::Bar;
 use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
-use crate::job::Plan;
+use crate::job::{Plan, Transient};
 use crate::model::TorqueModel;
 use crate::products::compare::{
     self, CompareSpec, Comparison, DEFAULT_SWEEP_STEP, DEFAULT_TRANSIENT,
@@ -15,8 +15,16 @@ use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
+/// A list of model names `charges,fitted`.
+#[derive(Clone, Debug)]
+struct Models(Vec<TorqueModel>);
+
+/// A list of record names `a,b`.
+#[derive(Clone, Debug)]
+struct Names(Vec<String>);
+
 /// Parses `charges,fitted` (model names).
-fn models(s: &str) -> Result<Vec<TorqueModel>, String> {
+fn models(s: &str) -> Result<Models, String> {
     use crate::choice::Choice;
     s.split(',')
         .map(|m| {
@@ -28,12 +36,13 @@ fn models(s: &str) -> Result<Vec<TorqueModel>, String> {
                 )
             })
         })
-        .collect()
+        .collect::<Result<_, _>>()
+        .map(Models)
 }
 
 /// Parses `a,b` (record names).
-fn names(s: &str) -> Result<Vec<String>, String> {
-    Ok(s.split(',').map(|n| n.trim().to_string()).collect())
+fn names(s: &str) -> Result<Names, String> {
+    Ok(Names(s.split(',').map(|n| n.trim().to_string()).collect()))
 }
 
 /// Arguments of `magpend compare`.
@@ -45,19 +54,23 @@ pub struct CompareCmd {
     experiment: PathBuf,
     /// Models to simulate, e.g. `charges,fitted` (default: the experiment's model, else both).
     #[arg(long, value_name = "M[,M...]", value_parser = models)]
-    models: Option<Vec<TorqueModel>>,
+    models: Option<Models>,
     /// Parameter set (TOML) in place of the experiment's (default: the experiment's, else Table 1).
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
     /// Only these records (their names: the experiment's `name`, else the file's stem).
     #[arg(long, value_name = "NAME[,NAME...]", value_parser = names)]
-    records: Option<Vec<String>>,
+    records: Option<Names>,
     /// Simulated time before the compared window, seconds.
     #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_TRANSIENT, value_parser = parse::finite, allow_negative_numbers = true)]
     transient: f64,
     /// Largest I_m step of the simulated up-sweeps of amplitude records, A.
     #[arg(long, value_name = "AMPS", default_value_t = DEFAULT_SWEEP_STEP, value_parser = parse::finite, allow_negative_numbers = true)]
     sweep_step: f64,
+    /// Most simulated time of one up-sweep point (the adaptive transient stops earlier when the
+    /// point settles on a period), seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_TRANSIENT, value_parser = parse::positive, allow_negative_numbers = true)]
+    sweep_max_time: f64,
     /// Largest RK4 step, seconds (N = max(MIN_STEPS, ⌈T/DT⌉) steps per period, even).
     #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_DT_MAX, value_parser = parse::positive, allow_negative_numbers = true)]
     dt_max: f64,
@@ -82,16 +95,32 @@ impl CompareCmd {
     pub fn run(&self) -> Result<()> {
         let spec = CompareSpec {
             experiment: self.experiment.clone(),
-            models: self.models.clone(),
+            models: self.models.clone().map(|m| m.0),
             params: self.params.clone(),
-            records: self.records.clone(),
+            records: self.records.clone().map(|n| n.0),
             transient: self.transient,
             sweep_step: self.sweep_step,
+        };
+        let defaults = Plan::default();
+        let transient = match defaults.transient {
+            Transient::Adaptive {
+                min_periods,
+                max_periods,
+                check_every,
+                ..
+            } => Transient::Adaptive {
+                min_periods,
+                max_periods,
+                max_time: self.sweep_max_time,
+                check_every,
+            },
+            fixed => fixed,
         };
         let plan = Plan {
             dt_max: self.dt_max,
             min_steps: self.min_steps,
-            ..Plan::default()
+            transient,
+            ..defaults
         };
         let engine = self.engine.engine()?;
         let dest = Dest {

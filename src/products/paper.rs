@@ -162,6 +162,78 @@ pub fn figures(full: bool, backend: &str) -> Vec<Figure> {
             ],
         },
     ]
+    .into_iter()
+    .chain(rig_figures(full))
+    .collect()
+}
+
+/// The demo experiment (SYNTHETIC records, not measured) that Figs 22–25 compare the models with.
+pub const DEMO_EXPERIMENT: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/experiment-demo/experiment.toml"
+);
+
+/// Figs 22–25 (Section 5): the demo experiment's SYNTHETIC records beside the models with
+/// Table 1, one `compare` run per panel (`--records` picks the panel's record).
+fn rig_figures(full: bool) -> Vec<Figure> {
+    let step = if full { "0.02" } else { "0.1" };
+    let cmp = |name: &str, record: &str, file: &'static str| Panel {
+        name: name.to_string(),
+        args: [
+            "compare",
+            DEMO_EXPERIMENT,
+            "--records",
+            record,
+            "--sweep-step",
+            step,
+            "--quiet",
+        ]
+        .map(str::to_string)
+        .to_vec(),
+        file,
+    };
+    /// A caption of Section 5 with the note that its data are synthetic.
+    macro_rules! caption {
+        ($paper:literal) => {
+            concat!($paper, " SYNTHETIC DATA, NOT MEASURED: the brown curves and points are the demo experiment of assets/experiment-demo, made by an independent integrator (Dormand–Prince 5(4)) with model charges and a parameter set other than Table 1, quantised to 0.36°; black and blue are models charges and fitted with Table 1.")
+        };
+    }
+    vec![
+        Figure {
+            id: "fig22",
+            caption: caption!("Phase portraits with a sinusoidal current: (a) I_m = 230 mA, f = 3.2 Hz; (b) 500 mA, 3.2 Hz; (c) 550 mA, 1.1 Hz; each record beside models charges (black) and fitted (blue)."),
+            panels: vec![
+                cmp("fig22-a", "sine-3.2Hz-230mA", "compare-sine-3.2Hz-230mA.png"),
+                cmp("fig22-b", "sine-3.2Hz-500mA", "compare-sine-3.2Hz-500mA.png"),
+                cmp("fig22-c", "sine-1.1Hz-550mA", "compare-sine-1.1Hz-550mA.png"),
+            ],
+        },
+        Figure {
+            id: "fig23",
+            caption: caption!("Amplitude θm versus I_m of the sinusoidal current at (a) f = 1.1 Hz and (b) f = 3.2 Hz: the record's up-sweep (points) over the models' simulated up-sweeps."),
+            panels: vec![
+                cmp("fig23-a", "upsweep-sine-1.1Hz", "compare-upsweep-sine-1.1Hz.png"),
+                cmp("fig23-b", "upsweep-sine-3.2Hz", "compare-upsweep-sine-3.2Hz.png"),
+            ],
+        },
+        Figure {
+            id: "fig24",
+            caption: caption!("Phase portraits with a square current: (a) I_m = 300 mA, f = 1.3 Hz; (b) 170 mA, 3.2 Hz from (0.3 rad, −0.5 rad/s) and (c) from (−0.3 rad, 0.5 rad/s): the two coexisting one-sided orbits."),
+            panels: vec![
+                cmp("fig24-a", "square-1.3Hz-300mA", "compare-square-1.3Hz-300mA.png"),
+                cmp("fig24-b", "square-3.2Hz-170mA-a", "compare-square-3.2Hz-170mA-a.png"),
+                cmp("fig24-c", "square-3.2Hz-170mA-b", "compare-square-3.2Hz-170mA-b.png"),
+            ],
+        },
+        Figure {
+            id: "fig25",
+            caption: caption!("Amplitude θm versus I_m of the square current at (a) f = 1.3 Hz and (b) f = 3.2 Hz: the record's up-sweep (points) over the models' simulated up-sweeps."),
+            panels: vec![
+                cmp("fig25-a", "upsweep-square-1.3Hz", "compare-upsweep-square-1.3Hz.png"),
+                cmp("fig25-b", "upsweep-square-3.2Hz", "compare-upsweep-square-3.2Hz.png"),
+            ],
+        },
+    ]
 }
 
 fn escape(s: &str) -> String {

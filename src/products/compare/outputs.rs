@@ -63,11 +63,7 @@ fn figure(dir: &Path, c: &Comparison) -> Result<(), ProductError> {
     let path = dir.join(format!("compare-{}.png", c.name()));
     match c {
         Comparison::Trajectory(t) => {
-            let what = if t.synthetic {
-                "SYNTHETIC record"
-            } else {
-                "measured"
-            };
+            let what = if t.synthetic { "SYNTHETIC" } else { "measured" };
             let all = t
                 .models
                 .iter()
@@ -87,13 +83,15 @@ fn figure(dir: &Path, c: &Comparison) -> Result<(), ProductError> {
                 fig.size = (620, 540);
                 fig
             };
-            let im = format!("I_m = {} A", io::text::num(t.drive.im));
+            let f = t
+                .drive
+                .f
+                .map_or(String::new(), |f| format!(" {} Hz", io::text::num(f)));
             let mut panels = vec![panel(
                 format!(
-                    "{} {}: {}, {im}, {}",
-                    what,
-                    t.name,
-                    drive_text(&t.drive),
+                    "{what}: {}{f} {} mA, {}",
+                    t.drive.kind.name(),
+                    io::text::num(1e3 * t.drive.im),
                     label_of(t.measured.label)
                 ),
                 &t.measured.portrait,
@@ -126,7 +124,7 @@ fn figure(dir: &Path, c: &Comparison) -> Result<(), ProductError> {
                 "measured up-sweep"
             };
             let mut fig = XyFigure::new(
-                format!("{what} {}: {}", a.name, drive_text(&a.drive)),
+                format!("{what}: {}", drive_text(&a.drive)),
                 "I_m (A)",
                 "θm (rad)",
             );
