@@ -1,5 +1,5 @@
 //! `magpend paper --quick` writes every figure it lists, a caption file per figure and an index page
-//! that references them (issue: section 5 figures 2–8, 16, 17, 19, 20).
+//! that references them (issue: figures 2–8, 16, 17, 19, 20, and 22–25 from the synthetic demo experiment).
 
 use std::process::Command;
 
@@ -32,6 +32,10 @@ fn paper_quick_writes_every_listed_figure_and_the_index() {
         "fig17",
         "fig19",
         "fig20",
+        "fig22",
+        "fig23",
+        "fig24",
+        "fig25",
     ];
     for fig in figures {
         let caption = std::fs::read_to_string(dir.path().join(format!("{fig}.txt"))).unwrap();

@@ -176,7 +176,8 @@ pub const DEMO_EXPERIMENT: &str = concat!(
 /// Figs 22–25 (Section 5): the demo experiment's SYNTHETIC records beside the models with
 /// Table 1, one `compare` run per panel (`--records` picks the panel's record).
 fn rig_figures(full: bool) -> Vec<Figure> {
-    let step = if full { "0.02" } else { "0.1" };
+    // Quick: up-sweeps of 11 points, each at most 40 s.
+    let (step, time) = if full { ("0.02", "100") } else { ("0.2", "40") };
     let cmp = |name: &str, record: &str, file: &'static str| Panel {
         name: name.to_string(),
         args: [
@@ -186,6 +187,8 @@ fn rig_figures(full: bool) -> Vec<Figure> {
             record,
             "--sweep-step",
             step,
+            "--sweep-max-time",
+            time,
             "--quiet",
         ]
         .map(str::to_string)
