@@ -1,4 +1,4 @@
-//! The roofline tables of `docs/performance.md`: operations per RK4 step of the CPU lanes (f64,
+//! The roofline tables of `docs/guide/explanation/roofline.md`: operations per RK4 step of the CPU lanes (f64,
 //! f32) and of the WGSL kernel, counted from the code (`magpend::roofline`); bytes per period;
 //! peak instance-steps/s of this CPU, lavapipe, an H100 and a laptop GPU; and this machine's
 //! engines measured beside them (the workload shortened: charges, sine, a 64×64 grid of

@@ -6,7 +6,7 @@
 //! Skips when Chromium is not installed unless `MAGPEND_REQUIRE_BROWSER=1` (CI sets it).
 //! `MAGPEND_SCREENSHOT=PATH` also writes the final screenshot there; with `MAGPEND_EXPLORE_MAP=DIR`
 //! the server opens that map directory instead of computing the small map, and zooms at 32×32
-//! (how the README's docs/explore.png was taken, from a 48×48 paper-plane map).
+//! (how docs/images/explore.png was taken, from a 48×48 paper-plane map).
 
 mod common;
 mod explore_support;

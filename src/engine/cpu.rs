@@ -73,7 +73,7 @@ const F64_LANES: usize = 8;
 /// Lanes of the f32 engine: two AVX-512 registers. Each step is one long dependency chain
 /// (sincos → torque → division → square root per stage); two independent chains per thread
 /// hide its latency (1.5× over 16 lanes in f32, measured), while f64 gained nothing from 16
-/// (docs/performance.md).
+/// (docs/guide/explanation/performance.md).
 const F32_LANES: usize = 32;
 
 /// Lanes per group of `precision`.

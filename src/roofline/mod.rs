@@ -8,7 +8,7 @@
 //! - GPU kernel: [`wgsl::step_count`] walks naga's IR of the map kernel's source, from its
 //!   innermost loop (the pure step loop) through every call.
 //!
-//! `cargo run --release --example roofline` prints the tables of `docs/performance.md` and
+//! `cargo run --release --example roofline` prints the tables of `docs/guide/explanation/roofline.md` and
 //! measures this machine's engines beside them.
 
 pub mod counted;

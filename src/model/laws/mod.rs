@@ -9,7 +9,7 @@
 //! choice, [`TorqueModel::ALL`] drives every "for each model" loop: verify, statics, tests) and
 //! [`with_torque_law!`](crate::with_torque_law) (the runtime choice turned into the type). The
 //! shaders' model selection is generated from the same list (`engine::gpu::prelude`), so a law
-//! cannot be left out of the GPU. Adding a law: `docs/adding-a-model.md`.
+//! cannot be left out of the GPU. Adding a law: `docs/guide/how-to/add-a-torque-law.md`.
 
 pub mod charges;
 pub mod fitted;
