@@ -2,6 +2,8 @@
 //! the exit status, the one-line message and what is left on disk.
 
 mod common;
+#[path = "adversarial/fuzz.rs"]
+mod fuzz;
 
 use common::magpend;
 use proptest::prelude::*;
@@ -1059,5 +1061,53 @@ fn finding_10_a_full_disk_is_one_line_and_leaves_no_temporary_file() {
             "{args}: {err}"
         );
         assert_eq!(temporaries(&dir), Vec::<String>::new(), "{args}");
+    }
+}
+
+#[test]
+fn bench_refuses_the_other_engines_flags_and_work_over_the_limit() {
+    fails(
+        &["bench", "--backend", "cpu", "--steps", "100"],
+        "--steps is the GPU kernel's (--backend gpu): --backend cpu does not use it",
+    );
+    fails(
+        &["bench", "--backend", "gpu", "--precision", "f32"],
+        "--precision is the CPU engine's (--backend cpu): --backend gpu does not use it",
+    );
+    fails(
+        &["bench", "--backend", "cpu", "--n", "4294967295"],
+        "--n 4294967295: expected at most 4096",
+    );
+    // 64² instances × 5 periods × 20000 steps at the lowest f, 2^32 times: far over 1e13.
+    let started = Instant::now();
+    fails(
+        &["bench", "--backend", "cpu", "--repeat", "4294967295"],
+        "--repeat 4294967295",
+    );
+    assert!(started.elapsed() < Duration::from_secs(10));
+}
+
+#[test]
+fn threads_beyond_four_per_core_are_refused_before_any_work() {
+    let most = 4 * std::thread::available_parallelism().map_or(1, |n| n.get());
+    let over = most.max(16) + 1;
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("never-written");
+    for args in [
+        vec!["bench".to_string(), "--backend".into(), "cpu".into()],
+        map_args(&out_dir, "32"),
+    ] {
+        let mut args = args;
+        args.push(format!("--threads={over}"));
+        let out = run(&args);
+        one_line_error(
+            &out,
+            &format!("--threads {over}: expected 1 to {}", over - 1),
+        );
+        assert!(
+            !out_dir.exists(),
+            "a refused run left {}",
+            out_dir.display()
+        );
     }
 }

@@ -52,10 +52,17 @@ pub struct CpuEngine {
 }
 
 impl CpuEngine {
-    /// An engine of `precision` on `threads` threads (`None`: all cores).
+    /// An engine of `precision` on `threads` threads (`None`: all cores); more than
+    /// [`max_threads`] are refused (they would only queue behind each other).
     pub fn new(precision: Precision, threads: Option<usize>) -> Result<Self> {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(t) = threads {
+            let most = max_threads();
+            if t == 0 || t > most {
+                anyhow::bail!(
+                    "--threads {t}: expected 1 to {most} (four per core of this machine, at least 16)"
+                );
+            }
             b = b.num_threads(t);
         }
         Ok(CpuEngine {
@@ -63,6 +70,12 @@ impl CpuEngine {
             pool: b.build()?,
         })
     }
+}
+
+/// The most threads a CPU engine takes: four per core, and at least 16.
+pub fn max_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (4 * cores).max(16)
 }
 
 /// Instances per lane group (refill material for lanes whose instance finished).

@@ -13,7 +13,7 @@
 //!    engine's test (the smallest p ≤ 10 with every x_n, x_{n+p} within tolerance), 0 (chaotic)
 //!    when there is none.
 
-use super::error::InputError;
+use super::error::{InputError, Refusal};
 use super::record::Record;
 use super::smooth::LocalFit;
 use super::strobe::{lattice_step, portrait, strobe, window_for};
@@ -89,6 +89,22 @@ pub fn classify(
             crate::io::text::num(h)
         )
     };
+    // Strobe points closer than two samples say nothing the samples do not (and a drive of
+    // 1e19 Hz would ask for 1e20 of them): f must lie below the record's Nyquist frequency.
+    let nyquist = 0.5 / dt;
+    if f > nyquist {
+        return Err(InputError::new(
+            record.source.clone(),
+            record.lines.first().copied(),
+            Refusal::TooShort,
+            format!(
+                "the record is sampled every {} s (median), too coarsely for f = {} Hz: expected f at most its Nyquist frequency {} Hz",
+                crate::io::text::num(dt),
+                crate::io::text::num(f),
+                crate::io::text::num(nyquist)
+            ),
+        ));
+    }
     let need = skip + MIN_STROBE_POINTS as f64 / f + 2.0 * h;
     record.require(need, 2 * super::smooth::MIN_SAMPLES, &what())?;
     let from = record.t[0] + skip;

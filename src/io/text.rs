@@ -28,7 +28,10 @@ pub fn num(v: f64) -> String {
         if plain.len() <= 16 {
             return plain;
         }
-        return format!("{v:.6}").trim_end_matches('0').to_string();
+        return format!("{v:.6}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string();
     }
     let e = format!("{v:e}");
     match e.split_once('e') {
@@ -67,6 +70,9 @@ mod tests {
         assert_eq!(num(3.2), "3.2");
         assert_eq!(num(f64::INFINITY), "inf");
         assert!(num(1.0 / 3.0).len() <= 16);
+        // Long decimals are cut at 6 places without a dangling point: 0.5/0.01 is 50.00000000000001.
+        assert_eq!(num(0.5 / 0.01), "50");
+        assert_eq!(num(2.0 + 1e-12), "2");
         assert!(
             num(123_456_789.123_456_78).len() <= 14,
             "{}",

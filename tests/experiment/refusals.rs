@@ -514,3 +514,29 @@ fn an_unreadable_record_of_an_experiment_names_the_record_file() {
         "cannot read the record",
     );
 }
+
+#[test]
+fn a_drive_above_the_records_nyquist_frequency_is_refused_at_once() {
+    // 101 samples 10 ms apart: Nyquist 50 Hz. A drive of 1e19 Hz once asked for 1e20 strobe
+    // points; it is refused before any is computed, as is one just above Nyquist.
+    let mut text = String::from("t,theta\n");
+    for k in 0..=100 {
+        text.push_str(&format!("{},{}\n", k as f64 * 0.01, (k as f64 * 0.1).sin()));
+    }
+    let r = record(&text, None).unwrap();
+    for f in [1.8e19, 50.5] {
+        let started = std::time::Instant::now();
+        let e = magpend::experiment::classify::classify(&r, f, 0.0, None).unwrap_err();
+        assert!(started.elapsed().as_secs_f64() < 1.0);
+        refused(
+            e,
+            Refusal::TooShort,
+            "r.csv",
+            Some(2),
+            "expected f at most its Nyquist frequency 50 Hz",
+        );
+    }
+    // At Nyquist the refusal, if any, is another one (the record is too short for 24 points).
+    let e = magpend::experiment::classify::classify(&r, 50.0, 0.0, None);
+    assert!(e.map_or_else(|e| !e.to_string().contains("Nyquist"), |_| true));
+}
