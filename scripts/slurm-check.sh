@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
-# The cluster guide on a real SLURM: a one-node SLURM on localhost (munged, slurmctld, slurmd)
-# runs scripts/slurm/map-array.sbatch as a 4-task job array and map-merge.sbatch after it with
-# --dependency=afterok, exactly as docs/guide/how-to/clusters.md says (only the sizes reduced,
-# through the templates' variables and sbatch's own flags), and the merged map must equal an
-# unsharded run byte for byte. Then pre-emption: a second array in which one task is cancelled
-# (scancel: SIGTERM) and another killed (scancel --signal=KILL) while they compute; both are
-# resubmitted (sbatch --array=I), must resume from the tiles they saved, and the merge of that
-# array must again equal the unsharded map byte for byte.
+# The cluster guide (docs/guide/how-to/clusters.md) on a real SLURM: a one-node SLURM on localhost
+# (munged, slurmctld, slurmd; 2 CPUs and one GPU for the scheduler) runs the templates in
+# scripts/slurm/ as the guide says, only the sizes reduced through their variables and sbatch's
+# own flags:
+#  1. map-array.sbatch as a 4-task job array and map-merge.sbatch after it with
+#     --dependency=afterok: the merged map must equal an unsharded run byte for byte;
+#  2. pre-emption: a second array in which one task is cancelled (scancel: SIGTERM, the tile in
+#     flight finished) and another killed (scancel --batch --signal=KILL) while they compute; both
+#     are resubmitted (sbatch --array=I), must resume from the tiles they saved (those files are
+#     not written again), and the merge must again equal the unsharded map byte for byte;
+#  3. basins-array.sbatch (2 tasks) and basins-merge.sbatch: the merged picture (the merge computes
+#     the probes and the metrics) equals an unsharded `basins` run byte for byte;
+#  4. the GPU templates (--gres=gpu:1, --backend gpu) for maps and basins, where a GPU adapter
+#     opens (Mesa's lavapipe in CI), against unsharded GPU runs.
+# `--estimate` of the map's and the basins' job is printed before they are submitted.
 #
 # Usage: scripts/slurm-check.sh            (as root: it installs slurm-wlm and munge if missing)
 # Environment: MAGPEND (binary, default target/release/magpend, built if missing),
@@ -106,14 +113,19 @@ MpiDefault=none
 JobCompType=jobcomp/none
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
+GresTypes=gpu
 ReturnToService=2
 SlurmdParameters=config_overrides
 KillWait=20
 MinJobAge=3600
 MessageTimeout=20
-NodeName=$host NodeAddr=127.0.0.1 CPUs=2 State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=2 Gres=gpu:1 State=UNKNOWN
 PartitionName=check Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
+# One GPU for the scheduler (SLURM 22.05 counts a GPU only with a device file: /dev/null stands
+# in), so that the GPU templates' --gres=gpu:1 is scheduled; the task opens whatever adapter there
+# is (Mesa's lavapipe in CI).
+echo "NodeName=$host Name=gpu File=/dev/null Count=1" >"$work/gres.conf"
 export SLURM_CONF=$work/slurm.conf
 slurmctld -f "$SLURM_CONF" || fail "slurmctld did not start"
 slurmd -f "$SLURM_CONF" || fail "slurmd did not start"
@@ -137,12 +149,15 @@ cd "$work/jobs"
 "$bin" map --f "$F" --im "$IM" $MAP_ARGS --out "$work/whole" --quiet
 say "unsharded map computed"
 
-same_as_whole() {
-    local dir=$1 a
-    for a in "${arrays[@]}"; do
-        cmp -s "$work/whole/$a" "$dir/$a" || fail "$dir/$a differs from the unsharded run's"
+# Fails unless every file named after the first two arguments is the same in both folders.
+same_files() {
+    local ref=$1 dir=$2 a
+    shift 2
+    for a in "$@"; do
+        cmp -s "$ref/$a" "$dir/$a" || fail "$dir/$a differs from the unsharded run's ($ref/$a)"
     done
 }
+same_as_whole() { same_files "$work/whole" "$1" "${arrays[@]}"; }
 
 # Waits until every job in "$@" has left the queue; fails after $limit s.
 wait_jobs() {
@@ -224,4 +239,52 @@ for i in 0 1; do
 done
 same_as_whole "$OUT"
 say "2. cancelled and killed tasks resumed from their tiles; the merged map equals the unsharded run byte for byte"
+
+# --- 3. basins: the array and the merge (which computes the probes and the metrics) ------------
+# 12 x 12 cells at Fig 20b's drive, 4 tiles of 36 cells, 2 shards.
+export THETA=-0.5:0.5:12 OMEGA=-1:1:12 F=3.2 IM=0.17 SHARDS=2 RUNS=$work/runs-basins OUT=$work/merged-basins
+export BASINS_ARGS="--transient 200 --samples 64 --alpha-samples 10 --probe=-0.3,0.5 --tile 36"
+basin_files=(attractor.npy label.npy mean_theta.npy amplitude.npy basins.png basins_figure.png)
+# shellcheck disable=SC2086
+"$bin" basins --theta "$THETA" --omega "$OMEGA" --f "$F" --im "$IM" $BASINS_ARGS --shard 0/2 --estimate
+# shellcheck disable=SC2086
+"$bin" basins --theta "$THETA" --omega "$OMEGA" --f "$F" --im "$IM" ${BASINS_ARGS% --tile *} --out "$work/whole-basins" --quiet >/dev/null
+array=$(sbatch --parsable --array=0-1 --cpus-per-task=1 --time=10 "$here/scripts/slurm/basins-array.sbatch")
+merge=$(sbatch --parsable --cpus-per-task=2 --dependency=afterok:"$array" "$here/scripts/slurm/basins-merge.sbatch")
+say "submitted basins array $array (2 tasks) and merge $merge (afterok:$array)"
+wait_jobs "$array" "$merge"
+for j in "${array}_0" "${array}_1" "$merge"; do
+    [[ $(state_of "$j") == COMPLETED ]] || fail "job $j ended $(state_of "$j")"
+done
+same_files "$work/whole-basins" "$OUT" "${basin_files[@]}"
+# attractors.json: the same but for the metrics' wall time.
+cmp -s <(grep -v wall_time_s "$work/whole-basins/attractors.json") <(grep -v wall_time_s "$OUT/attractors.json") \
+    || fail "attractors.json of the merged basins differs from the unsharded run's"
+say "3. 2 basins array tasks + merge: the merged picture equals the unsharded run byte for byte"
+
+# --- 4. the GPU templates (--gres=gpu:1, --backend gpu), where a GPU adapter opens -------------
+if ! "$bin" devices 2>/dev/null | grep -q '^ *[0-9]'; then
+    say "4. skipped: no GPU adapter opens here (not even a software one) for the GPU templates"
+else
+    export F=2:6:4 IM=0.5:2:4 SHARDS=2 RUNS=$work/runs-gpu OUT=$work/merged-gpu MAP_ARGS="--transient 100 --samples 64 --tile 4"
+    # shellcheck disable=SC2086
+    "$bin" map --f "$F" --im "$IM" $MAP_ARGS --backend gpu --out "$work/whole-gpu" --quiet >/dev/null 2>&1
+    array=$(sbatch --parsable --array=0-1 --cpus-per-task=1 --time=10 "$here/scripts/slurm/map-array-gpu.sbatch")
+    merge=$(sbatch --parsable --dependency=afterok:"$array" "$here/scripts/slurm/map-merge.sbatch")
+    export THETA=-0.5:0.5:4 OMEGA=-1:1:4 F=3.2 IM=0.17 RUNS=$work/runs-basins-gpu OUT=$work/merged-basins-gpu
+    export BASINS_ARGS="--transient 100 --samples 64 --alpha-samples 2 --tile 8"
+    # shellcheck disable=SC2086
+    "$bin" basins --theta "$THETA" --omega "$OMEGA" --f "$F" --im "$IM" ${BASINS_ARGS% --tile *} --backend gpu --out "$work/whole-basins-gpu" --quiet >/dev/null 2>&1
+    barray=$(sbatch --parsable --array=0-1 --cpus-per-task=1 --time=10 "$here/scripts/slurm/basins-array-gpu.sbatch")
+    bmerge=$(sbatch --parsable --cpus-per-task=1 --dependency=afterok:"$barray" "$here/scripts/slurm/basins-merge-gpu.sbatch")
+    say "submitted the GPU templates: map array $array + merge $merge, basins array $barray + merge $bmerge"
+    wait_jobs "$array" "$merge" "$barray" "$bmerge"
+    for j in "${array}_0" "${array}_1" "$merge" "${barray}_0" "${barray}_1" "$bmerge"; do
+        [[ $(state_of "$j") == COMPLETED ]] || fail "job $j ended $(state_of "$j")"
+    done
+    same_files "$work/whole-gpu" "$work/merged-gpu" "${arrays[@]}"
+    same_files "$work/whole-basins-gpu" "$OUT" "${basin_files[@]}"
+    adapter=$("$bin" devices 2>/dev/null | grep -m1 '^ *[0-9]' | sed 's/^ *[0-9]* *//; s/  .*//')
+    say "4. GPU templates (gres gpu:1, $adapter): merged map and basins equal the unsharded GPU runs byte for byte"
+fi
 say "passed"

@@ -3,12 +3,17 @@
 
 use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs};
 use super::parse::{self, AxisSpec};
-use super::progress::Bar;
+use super::progress::{Bar, Lines};
+use super::signal;
 use crate::analysis::basin_metrics::DEFAULT_BOX;
 use crate::classify::attractor::{self, IdentityTolerance};
-use crate::job::Job;
+use crate::engine::Engine;
+use crate::job::tiles::Shard;
+use crate::job::{Job, Plan};
+use crate::observe::{Counter, Observer};
 use crate::products::basin_metrics::{BasinMetrics, MetricsSpec};
 use crate::products::basins::{self, legend_text, BasinGrid, BasinSpec};
+use crate::products::{basin_estimate, basin_shards};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -61,6 +66,23 @@ pub struct BasinsCmd {
     #[arg(long)]
     #[serde(skip)]
     metrics_only: bool,
+    /// Compute only shard I of N of the grid (tiles I, I+N, ...) into --out, checkpointed tile
+    /// by tile (the same command again resumes it); `magpend merge DIR... --out OUT` assembles
+    /// the shards and computes the probes and metrics there.
+    #[arg(long, value_name = "I/N", value_parser = crate::job::tiles::Shard::parse)]
+    #[serde(skip)]
+    shard: Option<crate::job::tiles::Shard>,
+    /// Cells per tile of a shard, the unit of checkpointing (default: chosen by the engine).
+    #[arg(long, value_name = "CELLS", value_parser = parse::count, requires = "shard")]
+    #[serde(skip)]
+    tile: Option<u32>,
+    /// Say what the picture would cost, computing only a sample: its instance-steps (at most,
+    /// and expected from 64 of its cells run in full; with --shard I/N the shard's and the
+    /// merge's), the memory and disk of its outputs, and the time on each backend of this machine,
+    /// each calibrated by a run of about half a second. Writes nothing.
+    #[arg(long)]
+    #[serde(skip)]
+    estimate: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-basins")]
     #[serde(skip)]
@@ -105,6 +127,12 @@ impl BasinsCmd {
         let plan = self.plan.plan(&self.dynamics)?;
         self.plan.check_time(self.f);
         let engine = self.engine.engine()?;
+        if self.estimate {
+            return self.estimate(&spec, &plan, engine.as_ref());
+        }
+        if let Some(shard) = self.shard {
+            return self.run_shard(&spec, &plan, engine.as_ref(), shard);
+        }
         let cells = self.theta.n.saturating_mul(self.omega.n);
         let alpha_runs = spec.metrics.as_ref().map_or(0, |m| {
             (m.samples_for(cells) as u64).saturating_mul(m.epsilons.len() as u64)
@@ -156,6 +184,71 @@ impl BasinsCmd {
             print_metrics(m);
         }
         println!("wrote {}", self.out.display());
+        Ok(())
+    }
+}
+
+impl BasinsCmd {
+    /// `--estimate`: the library's estimate of the picture, printed on stdout.
+    fn estimate(&self, spec: &BasinSpec, plan: &Plan, engine: &dyn Engine) -> Result<()> {
+        let opts = basin_estimate::EstimateRun {
+            tile: self.tile.map(|t| t as usize),
+            shard: self.shard,
+            choice: &self.engine.choice(),
+            max_steps: self.plan.max_steps,
+        };
+        let lines: &dyn Observer = if self.engine.quiet {
+            &Counter::default()
+        } else {
+            &Lines
+        };
+        print!(
+            "{}",
+            basin_estimate::estimate(spec, plan, engine, &opts, lines)?
+        );
+        Ok(())
+    }
+
+    /// `--shard I/N`: the shard's tiles into --out.
+    fn run_shard(
+        &self,
+        spec: &BasinSpec,
+        plan: &Plan,
+        engine: &dyn Engine,
+        shard: Shard,
+    ) -> Result<()> {
+        let out = crate::io::outdir::claim_run(
+            &self.out,
+            "basins",
+            &serde_json::Value::Null,
+            self.force,
+        )?;
+        let opts = basin_shards::ShardRun {
+            dir: &self.out,
+            tile: self.tile.map(|t| t as usize),
+            shard,
+            resume: false,
+            max_steps: self.plan.max_steps,
+        };
+        let tiling = basin_shards::tiling(spec, engine, opts.tile);
+        let cells: usize = shard
+            .tiles(tiling.count())
+            .iter()
+            .map(|&t| tiling.len_of(t))
+            .sum();
+        let bar = Bar::new(cells as u64, "cells", self.engine.quiet);
+        let observer = signal::TileStops::new(&bar);
+        let run = basin_shards::run_shard(spec, plan, engine, &opts, &observer);
+        bar.finish();
+        let run = run?;
+        out.finish()?;
+        println!(
+            "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
+            shard.index,
+            shard.count,
+            run.tiles,
+            self.out.display()
+        );
         Ok(())
     }
 }

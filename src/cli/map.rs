@@ -2,9 +2,12 @@
 
 use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, TileArgs};
 use super::parse::{self, AxisSpec};
-use super::progress::Bar;
+use super::progress::{Bar, Lines};
 use super::signal;
+use crate::engine::Engine;
 use crate::job::tiles::Shard;
+use crate::job::Plan;
+use crate::observe::{Counter, Observer};
 use crate::orbit::NewtonSettings;
 use crate::products::map::{self, label_name, DirOutcome, DirRun, Ensemble, MapSpec, MapSummary};
 use crate::products::{multistability, overlay};
@@ -70,6 +73,13 @@ pub struct MapCmd {
     /// --shard, --ics 1).
     #[arg(long, value_name = "CURVES")]
     overlay: Option<PathBuf>,
+    /// Say what the map would cost, computing only a sample: its instance-steps (at most, and
+    /// expected from 64 of its instances run in full) and those of the shard with --shard I/N,
+    /// the memory and disk of its outputs, and the time on each backend of this machine (cpu f64,
+    /// cpu f32, gpu), each calibrated by a run of about half a second. Writes nothing.
+    #[arg(long)]
+    #[serde(skip)]
+    estimate: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-map")]
     #[serde(skip)]
@@ -137,6 +147,9 @@ impl MapCmd {
         };
         map::check_memory(&spec, self.ics as usize * spec.members())?;
         let engine = self.engine.engine()?;
+        if self.estimate {
+            return self.estimate(&spec, &plan, engine.as_ref());
+        }
         // A shard computes about 1/n of the cells.
         let shards = self.tiles.shard.count as u64;
         let members = (self.ics as u64).saturating_mul(spec.members() as u64);
@@ -235,6 +248,27 @@ impl MapCmd {
                 println!("wrote {}", self.out.display());
             }
         }
+        Ok(())
+    }
+}
+
+impl MapCmd {
+    /// `--estimate`: the library's estimate of the map, printed on stdout.
+    fn estimate(&self, spec: &MapSpec, plan: &Plan, engine: &dyn Engine) -> Result<()> {
+        let opts = map::EstimateRun {
+            tile: self.tiles.tile.map(|t| t as usize),
+            shard: self.tiles.shard,
+            choice: &self.engine.choice(),
+            max_steps: self.plan.max_steps,
+            ics: self.ics as usize,
+            floquet: self.floquet,
+        };
+        let lines: &dyn Observer = if self.engine.quiet {
+            &Counter::default()
+        } else {
+            &Lines
+        };
+        print!("{}", map::estimate(spec, plan, engine, &opts, lines)?);
         Ok(())
     }
 }

@@ -1,8 +1,11 @@
-//! `magpend merge`: assembles the outputs of a sharded run from its shards' run directories.
+//! `magpend merge`: assembles the outputs of a sharded run (a map or a basin picture) from its
+//! shards' run directories.
 
 use super::progress::Lines;
 use crate::observe::{Event, Observer};
+use crate::products::basins::legend_text;
 use crate::products::map;
+use crate::products::shards::{self, Merged};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -10,10 +13,12 @@ use std::path::PathBuf;
 /// Arguments of `magpend merge`.
 #[derive(Args, Debug)]
 pub struct MergeCmd {
-    /// Run directories of the shards (each written by `magpend map ... --shard I/N --out DIR`).
+    /// Run directories of the shards (each written by `magpend map ... --shard I/N --out DIR`, or
+    /// `magpend basins ... --shard I/N --out DIR`: their probes and metrics are computed here, on
+    /// the shards' backend with all cores).
     #[arg(value_name = "DIR", required = true)]
     dirs: Vec<PathBuf>,
-    /// Output directory of the assembled map.
+    /// Output directory of the assembled map or basin picture.
     #[arg(long, value_name = "DIR", default_value = "out-merged")]
     out: PathBuf,
     /// Ensemble maps: cells whose confidence (share of the runs with the most frequent label) is
@@ -50,7 +55,7 @@ impl MergeCmd {
             .map_or(serde_json::Value::Null, |m| m.identity);
         let settings = serde_json::json!({"job": job, "min_confidence": self.min_confidence});
         let out = crate::io::outdir::claim_run(&self.out, "merge", &settings, self.force)?;
-        let summary = map::merge(
+        let merged = shards::merge(
             &self.dirs,
             &self.out,
             self.min_confidence,
@@ -58,7 +63,20 @@ impl MergeCmd {
         )?;
         out.finish()?;
         if !self.quiet {
-            super::map::report(&summary, 0);
+            match &merged {
+                Merged::Map(summary) => super::map::report(summary, 0),
+                Merged::Basins(res) => {
+                    eprintln!(
+                        "{}x{} basins: {} attractor(s)",
+                        res.grid.theta.n,
+                        res.grid.omega.n,
+                        res.clustering.attractors.len()
+                    );
+                    for (k, a) in res.clustering.attractors.iter().enumerate() {
+                        eprintln!("  {k}: {}", legend_text(a, res.share(k)));
+                    }
+                }
+            }
         }
         println!("wrote {}", self.out.display());
         Ok(())

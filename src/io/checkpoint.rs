@@ -86,6 +86,11 @@ const RECORD_BYTES: usize = 1 + 4 + 7 * 8;
 /// Magic, tile index, record count, payload checksum, identity hash.
 const HEADER_BYTES: usize = 8 + 4 * 8;
 
+/// Bytes of the tile file of `records` records.
+pub fn tile_file_bytes(records: usize) -> u64 {
+    (HEADER_BYTES + records * RECORD_BYTES) as u64
+}
+
 /// FNV-1a, 64 bits.
 fn checksum(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {

@@ -47,6 +47,12 @@ pub fn encode<T: NpyElement>(data: &[T], shape: &[usize]) -> Vec<u8> {
     out
 }
 
+/// Bytes of the `.npy` file of an array of `shape` (header and data), without making it.
+pub fn file_bytes<T: NpyElement>(shape: &[usize]) -> u64 {
+    let cells: u64 = shape.iter().map(|&d| d as u64).product();
+    header::<T>(shape).len() as u64 + cells * std::mem::size_of::<T>() as u64
+}
+
 /// The `.npy` header of an array of `shape`.
 fn header<T: NpyElement>(shape: &[usize]) -> Vec<u8> {
     let dims = match shape.len() {
@@ -204,6 +210,15 @@ mod tests {
         assert!(short.finish().is_err());
         assert!(!dir.join("b.npy").exists());
         std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn file_bytes_are_those_written() {
+        let data = [1u32, 2, 3, 4, 5, 6];
+        assert_eq!(
+            encode(&data, &[2, 3]).len() as u64,
+            file_bytes::<u32>(&[2, 3])
+        );
     }
 
     #[test]

@@ -17,7 +17,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// How the metrics are computed.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct MetricsSpec {
     /// Box side n of the basin entropy, cells.
     pub box_side: usize,

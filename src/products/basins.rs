@@ -19,7 +19,7 @@ use std::time::Instant;
 
 /// The grid of initial conditions: θ0 along columns, ω0 along rows (row 0 the lowest ω0), and
 /// probe points run beside it (the attractor a given IC reaches, whatever cell it falls in).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BasinGrid {
     /// θ0 axis, rad (columns).
     pub theta: AxisSpec,
@@ -141,6 +141,27 @@ pub fn compute(
     let started = Instant::now();
     let records = run_job(engine, job, plan, progress)?;
     let engine_s = started.elapsed().as_secs_f64();
+    Ok(assemble(
+        job,
+        plan,
+        records,
+        grid,
+        tol,
+        (engine_s, engine.describe()),
+    ))
+}
+
+/// The basin picture of `records` (one per instance of `job`: cells, then probes), computed in
+/// `engine_s` seconds by `engine` (as [`compute`] does after running the job; a merge of shards
+/// gets the records from their tiles).
+pub fn assemble(
+    job: &Job,
+    plan: &Plan,
+    records: Vec<Record>,
+    grid: BasinGrid,
+    tol: IdentityTolerance,
+    (engine_s, engine): (f64, String),
+) -> BasinResult {
     let started = Instant::now();
     let mut clustering = cluster(&records, &tol, Cycles::All, &|i| {
         record_cycle(job, plan, &records, i)
@@ -161,7 +182,7 @@ pub fn compute(
     for &k in &clustering.index {
         clustering.attractors[k as usize].count += 1;
     }
-    Ok(BasinResult {
+    BasinResult {
         grid,
         instance_steps: steps,
         records,
@@ -171,9 +192,9 @@ pub fn compute(
         tol,
         engine_s,
         cluster_s: started.elapsed().as_secs_f64(),
-        engine: engine.describe(),
+        engine,
         metrics: None,
-    })
+    }
 }
 
 /// Twelve distinct colours (Tableau 10 with black and gold); diverged is grey, not one of them.
@@ -441,6 +462,14 @@ pub struct BasinSpec {
     pub images: bool,
 }
 
+impl BasinSpec {
+    /// The job: the grid's cells row-major, then the probes.
+    pub fn job(&self) -> Job {
+        let b = &self.base;
+        self.grid.job(b.params.clone(), b.model, b.current, b.duty)
+    }
+}
+
 /// Why a basin picture cannot be computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error(
@@ -464,6 +493,16 @@ pub fn run(
     settings: Value,
     progress: &dyn Progress,
 ) -> Result<BasinResult> {
+    check(spec)?;
+    crate::io::atomic::prepare_dir(dir)?;
+    let job = spec.job();
+    let res = compute(engine, &job, plan, spec.grid.clone(), spec.tol, progress)?;
+    finish(dir, engine, spec, plan, &job, res, settings, progress)
+}
+
+/// Refuses a basin spec that cannot be computed: a current without a forcing period, a grid of
+/// more cells than records can index.
+pub fn check(spec: &BasinSpec) -> Result<()> {
     if spec.base.current == CurrentKind::Dc {
         return Err(super::NoForcingPeriod {
             purpose: "for basins",
@@ -478,13 +517,26 @@ pub fn run(
         }
         .into());
     }
-    crate::io::atomic::prepare_dir(dir)?;
-    let b = &spec.base;
-    let job = g.job(b.params.clone(), b.model, b.current, b.duty);
-    let mut res = compute(engine, &job, plan, g.clone(), spec.tol, progress)?;
+    Ok(())
+}
+
+/// What [`run`] does once the picture is clustered: the metrics (on `engine`), then every
+/// output into `dir`, with `settings` (an object) beside the grid's in `meta.json`.
+#[allow(clippy::too_many_arguments)]
+pub fn finish(
+    dir: &Path,
+    engine: &dyn Engine,
+    spec: &BasinSpec,
+    plan: &Plan,
+    job: &Job,
+    mut res: BasinResult,
+    settings: Value,
+    progress: &dyn Progress,
+) -> Result<BasinResult> {
+    let g = &spec.grid;
     if let Some(m) = &spec.metrics {
         res.metrics = Some(basin_metrics::compute(
-            engine, &job, plan, &res, m, progress,
+            engine, job, plan, &res, m, progress,
         )?);
     }
     let mut all = json!({
@@ -502,6 +554,6 @@ pub fn run(
     if let Some(m) = &spec.metrics {
         all["metrics"] = json!(m);
     }
-    write_outputs(dir, &job, plan, &res, spec.images, all)?;
+    write_outputs(dir, job, plan, &res, spec.images, all)?;
     Ok(res)
 }

@@ -1,16 +1,22 @@
 //! Products: what each command delivers, computed through an engine (or the analysis) and
 //! written as outputs. Each product's driver lives here, so a library caller gets exactly what the
 //! CLI writes: [`map`] (resumable, sharded, merged), [`basins`], [`sweep`], [`multistability`],
-//! [`trajectory`], [`hb`], [`statics`], [`paper`], and [`overlay`] (curves over a map).
+//! [`trajectory`], [`hb`], [`statics`], [`paper`], and [`overlay`] (curves over a map);
+//! [`estimate`] says what a job will cost before it runs; [`shards`] merges the shards of a map or
+//! of a basin picture ([`basin_shards`]).
 
+pub mod basin_estimate;
 pub mod basin_metrics;
+pub mod basin_shards;
 pub mod basins;
 pub mod driver;
+pub mod estimate;
 pub mod hb;
 pub mod map;
 pub mod multistability;
 pub mod overlay;
 pub mod paper;
+pub mod shards;
 pub mod statics;
 pub mod sweep;
 pub mod trajectory;

@@ -85,7 +85,8 @@ pub struct MapFigure {
     pub key: Key,
 }
 
-const SIZE: (u32, u32) = (1100, 800);
+/// Width and height of an annotated figure, pixels.
+pub const SIZE: (u32, u32) = (1100, 800);
 
 /// Width of the key beside the plot, pixels.
 const KEY_WIDTH: u32 = 230;

@@ -6,6 +6,7 @@
 //!   tile to the observer and stopping between tiles when it asks;
 //! - [`run_in_dir`] is `magpend map`: the run directory opened or resumed, the run, the outputs;
 //! - [`load_map`] reads a map directory back (spec, plan, arrays);
+//! - [`estimate`] (`map --estimate`) says what a map and its shards will cost, computing a sample;
 //! - [`merge`] assembles the outputs of a sharded run from its shards' directories;
 //! - [`Ensemble`]: K instances per cell and the confidence outputs (`ensemble.rs`);
 //! - [`write_outputs`] writes the arrays, images and sidecar from records delivered band by band;
@@ -15,6 +16,7 @@
 
 mod ensemble;
 mod error;
+mod estimate;
 pub mod figures;
 mod floquet;
 mod merge;
@@ -29,10 +31,13 @@ pub use ensemble::{
     DEFAULT_PERTURB, LABEL_SLOTS, LYAPUNOV_CLEARLY_POSITIVE,
 };
 pub use error::MapError;
+pub use estimate::{estimate, EstimateRun};
 pub use figures::Frame;
 pub use floquet::{write_floquet, FloquetSummary};
-pub use merge::merge;
+pub use merge::{check_covered, load_tile, merge, open_shards};
 pub use outputs::{write_outputs, MapSummary, RecordBands, RunInfo, TileBands};
 pub use read::{load_map, read_grid, Layers, LoadedMap};
-pub use run::{check_memory, manifest, run, run_in_dir, DirOutcome, DirRun, RunReport};
+pub use run::{
+    check_memory, manifest, run, run_in_dir, run_tiles, DirOutcome, DirRun, RunReport, Tiles,
+};
 pub use spec::{MapSpec, MapSpecBuilder, SpecError, MAX_BLOCK_ROWS};

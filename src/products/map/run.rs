@@ -69,6 +69,31 @@ pub fn run(
     observer: &dyn Observer,
 ) -> Result<RunReport, MapError> {
     spec.check()?;
+    let tiles = Tiles {
+        job: &|cells| spec.tile_job(cells),
+        per_cell: spec.members(),
+    };
+    run_tiles(&tiles, plan, engine, store, shard, observer)
+}
+
+/// The jobs of a tiled product's tiles.
+pub struct Tiles<'a> {
+    /// The job of a tile's cells (row-major cell indices), `per_cell` instances per cell.
+    pub job: &'a dyn Fn(&[usize]) -> crate::job::Job,
+    /// Instances per cell.
+    pub per_cell: usize,
+}
+
+/// [`run`] for any product cut into tiles of cells (a map, a basin grid): computes the tiles of
+/// `shard` that `store` does not hold, saving each, stopping between tiles when asked.
+pub fn run_tiles(
+    tiles_of: &Tiles<'_>,
+    plan: &Plan,
+    engine: &dyn Engine,
+    store: &dyn TileStore,
+    shard: Shard,
+    observer: &dyn Observer,
+) -> Result<RunReport, MapError> {
     let started = Instant::now();
     let tiling = store.tiling();
     let tiles = shard.tiles(tiling.count());
@@ -77,7 +102,7 @@ pub fn run(
         steps: AtomicU64::new(0),
     };
     let mut resumed = 0;
-    let k = spec.members();
+    let k = tiles_of.per_cell;
     for (done, &t) in tiles.iter().enumerate() {
         let cells = tiling.instances(t);
         let instances = instance_indices(&cells, k);
@@ -102,7 +127,7 @@ pub fn run(
                 location: store.location(),
             });
         }
-        let job = spec.tile_job(&cells);
+        let job = (tiles_of.job)(&cells);
         let n = job.instances.len();
         let records = match engine.run(&job, plan, 0..n, &counting) {
             Ok(r) => r,
@@ -214,10 +239,7 @@ impl DirRun<'_> {
     /// The tiling of the run: blocks of `tile` cells, or of the engine's preferred size in
     /// instances (divided by the ensemble's members per cell).
     pub fn tiling(&self, spec: &MapSpec, engine: &dyn Engine) -> Tiling {
-        spec.tiling(
-            self.tile
-                .unwrap_or_else(|| (engine.tile_size() / spec.members()).max(1)),
-        )
+        spec.engine_tiling(engine, self.tile)
     }
 
     /// Cells of the shard this run computes (e.g. the length of a progress bar).

@@ -153,6 +153,12 @@ impl MapSpec {
         Tiling::blocks(self.im.n, self.f.n, cells, MAX_BLOCK_ROWS)
     }
 
+    /// The tiling a run on `engine` uses: blocks of `tile` cells, or of the engine's preferred
+    /// size in instances (divided by the ensemble's members per cell).
+    pub fn engine_tiling(&self, engine: &dyn crate::engine::Engine, tile: Option<usize>) -> Tiling {
+        self.tiling(tile.unwrap_or_else(|| (engine.tile_size() / self.members()).max(1)))
+    }
+
     /// The settings recorded in `meta.json` beside the engine's.
     pub fn settings(&self) -> Value {
         let mut settings = json!({

@@ -1,0 +1,208 @@
+//! `--estimate`: the instance-steps it states are what the run then integrates (exactly with a
+//! fixed transient, for the job and for a shard; within the stated error with the adaptive one),
+//! its disk figure is the arrays' size, and its time is within a factor 2 of the run's on this
+//! machine.
+
+mod common;
+
+use magpend::engine::cpu::{CpuEngine, Precision};
+use magpend::engine::select::{Backend, EngineChoice};
+use magpend::job::{MemoryStore, Plan, Shard, Transient};
+use magpend::observe::Counter;
+use magpend::products::map::{self, EstimateRun, MapSpec};
+use std::path::Path;
+use std::sync::Mutex;
+
+/// One test at a time: the time measured must not share the cores with the other test.
+static ALONE: Mutex<()> = Mutex::new(());
+
+/// The number after `key` in `text` (the first line holding it).
+fn number_after(text: &str, key: &str) -> f64 {
+    let at = text
+        .find(key)
+        .unwrap_or_else(|| panic!("'{key}' not in:\n{text}"));
+    let rest = &text[at + key.len()..];
+    let end = rest
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(rest.len());
+    rest[..end]
+        .parse()
+        .unwrap_or_else(|_| panic!("no number after '{key}' in:\n{text}"))
+}
+
+/// The selected backend's expected time in seconds.
+fn selected_seconds(text: &str) -> f64 {
+    let line = text
+        .lines()
+        .find(|l| l.contains("(selected):"))
+        .unwrap_or_else(|| panic!("no selected backend in:\n{text}"));
+    let v = number_after(line, "(selected): ");
+    let unit = line.split("(selected): ").nth(1).unwrap().split(' ').nth(1);
+    match unit {
+        Some("s") => v,
+        Some("min") => 60.0 * v,
+        Some("h") => 3600.0 * v,
+        other => panic!("unit {other:?} in {line}"),
+    }
+}
+
+fn meta(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).unwrap()).unwrap()
+}
+
+/// A 12×12 map of the paper plane's low currents with a 150 s cap: a quarter of its instance-steps
+/// are saved by cells that settle early.
+const ADAPTIVE: &[&str] = &[
+    "map",
+    "--f",
+    "0.2:10:12",
+    "--im",
+    "0:1:12",
+    "--max-time",
+    "150",
+];
+
+#[test]
+fn estimate_states_the_instance_steps_and_time_the_run_then_reports() {
+    let _alone = ALONE.lock().unwrap_or_else(|p| p.into_inner());
+    let out = common::magpend()
+        .args(ADAPTIVE)
+        .args(["--estimate", "--quiet"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bound = number_after(&text, "instance-steps: at most ");
+    let expected = number_after(&text, "instance-steps: expected ");
+    let error = number_after(&text, &format!("expected {expected} ± "));
+    let seconds = selected_seconds(&text);
+
+    let dir = tempfile::tempdir().unwrap();
+    common::magpend()
+        .args(ADAPTIVE)
+        .args(["--quiet", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let results = &meta(dir.path())["results"];
+    let steps = results["instance_steps"].as_f64().unwrap();
+    let wall = results["wall_time_s"].as_f64().unwrap();
+    eprintln!("estimated {expected} ± {error} (at most {bound}) instance-steps in {seconds} s; the run: {steps} in {wall} s");
+    assert!(
+        steps <= bound && steps < 0.9 * bound,
+        "{steps} vs bound {bound}:\n{text}"
+    );
+    assert!(
+        error > 0.0 && (expected - steps).abs() <= 3.0 * error,
+        "expected {expected} ± {error}, the run integrated {steps}:\n{text}"
+    );
+    assert!(
+        (0.5..=2.0).contains(&(seconds / wall)),
+        "estimated {seconds} s, the run took {wall} s:\n{text}"
+    );
+}
+
+#[test]
+fn a_fixed_transient_is_estimated_exactly_for_the_job_its_shards_and_its_arrays() {
+    let _alone = ALONE.lock().unwrap_or_else(|p| p.into_inner());
+    let spec = MapSpec::builder()
+        .f(2.0, 6.0, 8)
+        .im(0.5, 2.0, 6)
+        .build()
+        .unwrap();
+    let plan = Plan {
+        transient: Transient::Fixed { periods: 40 },
+        samples: 24,
+        ..Plan::default()
+    };
+    let engine = CpuEngine::new(Precision::F64, Some(2)).unwrap();
+    let choice = EngineChoice {
+        backend: Backend::Cpu,
+        precision: Precision::F64,
+        threads: Some(2),
+        adapter: None,
+    };
+    let tiling = spec.tiling(6);
+    let mut shard_steps = 0;
+    let mut arrays_estimated = 0;
+    for index in 0..3 {
+        let shard = Shard { index, count: 3 };
+        let opts = EstimateRun {
+            tile: Some(6),
+            shard,
+            choice: &choice,
+            max_steps: u64::MAX,
+            ics: 1,
+            floquet: false,
+        };
+        let est = map::estimate(&spec, &plan, &engine, &opts, &Counter::default()).unwrap();
+        let mine = est.shard.expect("a shard was asked for");
+        let run = map::run(
+            &spec,
+            &plan,
+            &engine,
+            &MemoryStore::new(tiling),
+            shard,
+            &Counter::default(),
+        )
+        .unwrap();
+        assert_eq!(mine.steps.expected, run.computed_steps, "shard {index}/3");
+        assert_eq!(mine.steps.bound, run.computed_steps, "shard {index}/3");
+        assert_eq!(est.steps.expected, est.steps.bound);
+        arrays_estimated = est.disk.arrays;
+        shard_steps += run.computed_steps;
+    }
+
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "map",
+        "--f",
+        "2:6:8",
+        "--im",
+        "0.5:2:6",
+        "--transient",
+        "40",
+        "--samples",
+        "24",
+    ];
+    let out = common::magpend()
+        .args(args)
+        .args(["--estimate", "--quiet", "--backend", "cpu"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    common::magpend()
+        .args(args)
+        .args(["--quiet", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let steps = meta(dir.path())["results"]["instance_steps"]
+        .as_u64()
+        .unwrap();
+    assert_eq!(
+        number_after(&text, "instance-steps: expected ") as u64,
+        steps,
+        "{text}"
+    );
+    assert_eq!(
+        number_after(&text, "instance-steps: at most ") as u64,
+        steps,
+        "{text}"
+    );
+    assert_eq!(shard_steps, steps);
+    let arrays: u64 = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".npy"))
+        .map(|e| e.metadata().unwrap().len())
+        .sum();
+    assert_eq!(
+        arrays, arrays_estimated,
+        "bytes of .npy arrays written vs estimated"
+    );
+}
