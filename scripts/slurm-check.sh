@@ -7,8 +7,9 @@
 #     --dependency=afterok: the merged map must equal an unsharded run byte for byte;
 #  2. pre-emption: a second array in which one task is cancelled (scancel: SIGTERM, the tile in
 #     flight finished) and another killed (scancel --batch --signal=KILL) while they compute; both
-#     are resubmitted (sbatch --array=I), must resume from the tiles they saved (those files are
-#     not written again), and the merge must again equal the unsharded map byte for byte;
+#     are resubmitted (sbatch --array=I), and a third is requeued (scontrol requeue); all must
+#     resume from the tiles they saved (those files are not written again), and the merge must
+#     again equal the unsharded map byte for byte;
 #  3. basins-array.sbatch (2 tasks) and basins-merge.sbatch: the merged picture (the merge computes
 #     the probes and the metrics) equals an unsharded `basins` run byte for byte;
 #  4. the GPU templates (--gres=gpu:1, --backend gpu) for maps and basins, where a GPU adapter
@@ -226,11 +227,26 @@ before0=$(tile_stamps 0) before1=$(tile_stamps 1)
 again0=$(submit_array 0) again1=$(submit_array 1)
 merge=$(sbatch --parsable --dependency=afterok:"${array}_2":"${array}_3":"$again0":"$again1" "$here/scripts/slurm/map-merge.sbatch")
 say "resubmitted tasks 0 and 1 ($again0, $again1); merge $merge (afterok on tasks 2, 3 and both)"
+# Task 2 requeued while it computes (what pre-emption with PreemptMode=REQUEUE does): SLURM stops
+# it and runs the same task again, which resumes its shard.
+wait_mid_shard 2 "$array"
+before2=$(tile_stamps 2)
+scontrol requeue "${array}_2"
+# A requeued job waits some two minutes before it is eligible again; CI does not wait.
+deadline=$(($(date +%s) + limit))
+until [[ $(state_of "${array}_2") == PENDING ]]; do
+    (($(date +%s) < deadline)) || fail "task ${array}_2 is $(state_of "${array}_2") after its requeue, not PENDING"
+    sleep 0.2
+done
+scontrol update JobId="${array}_2" StartTime=now
+say "task 2 requeued with $(echo "$before2" | wc -l) of $per_shard tiles saved"
 wait_jobs "$array" "$again0" "$again1" "$merge"
+restarts=$(scontrol -o show job "${array}_2" | sed -n 's/.* Restarts=\([0-9]*\).*/\1/p')
+[[ $restarts == 1 ]] || fail "task ${array}_2 restarted $restarts times, expected once"
 for j in "${array}_2" "${array}_3" "${again0}_0" "${again1}_1" "$merge"; do
     [[ $(state_of "$j") == COMPLETED ]] || fail "job $j ended $(state_of "$j")"
 done
-for i in 0 1; do
+for i in 0 1 2; do
     before=before$i
     # Every tile saved before the interruption is still the same file (not computed again).
     [[ -z $(comm -23 <(echo "${!before}") <(tile_stamps $i)) ]] \
@@ -238,7 +254,7 @@ for i in 0 1; do
     (($(tiles_of $i) == per_shard)) || fail "shard $i holds $(tiles_of $i) of $per_shard tiles"
 done
 same_as_whole "$OUT"
-say "2. cancelled and killed tasks resumed from their tiles; the merged map equals the unsharded run byte for byte"
+say "2. cancelled, killed and requeued tasks resumed from their tiles; the merged map equals the unsharded run byte for byte"
 
 # --- 3. basins: the array and the merge (which computes the probes and the metrics) ------------
 # 12 x 12 cells at Fig 20b's drive, 4 tiles of 36 cells, 2 shards.

@@ -50,14 +50,16 @@ fn meta(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).unwrap()).unwrap()
 }
 
-/// A 12×12 map of the paper plane's low currents with a 150 s cap: a quarter of its instance-steps
-/// are saved by cells that settle early.
+/// A 9×16 map of the paper plane's low currents with a 150 s cap: a quarter of its instance-steps
+/// are saved by cells that settle early. 16 rows: every frequency fills two lane groups of the
+/// f64 engine, as in a large map (a group only partly filled runs slower per instance-step than
+/// the calibration, which fills them).
 const ADAPTIVE: &[&str] = &[
     "map",
     "--f",
-    "0.2:10:12",
+    "0.2:10:9",
     "--im",
-    "0:1:12",
+    "0:1:16",
     "--max-time",
     "150",
 ];

@@ -452,7 +452,7 @@ impl fmt::Display for Estimate {
             s.bound,
             sci(s.bound),
             num(self.max_steps as f64),
-            if s.bound > self.max_steps { ", so the run would be refused: use --shard or raise --max-steps" } else { "" }
+            if s.bound > self.max_steps { ": an unsharded run is refused, use --shard or raise --max-steps" } else { "" }
         )?;
         if m.instances == 0 {
             writeln!(
@@ -479,13 +479,14 @@ impl fmt::Display for Estimate {
         if let Some(sh) = &self.shard {
             writeln!(
                 f,
-                "shard {}/{}: {} of {} tiles, {} instances; instance-steps at most {}, expected {} ± {}; largest shard {}/{}: at most {}, expected {}",
+                "shard {}/{}: {} of {} tiles, {} instances; instance-steps at most {}{}, expected {} ± {}; largest shard {}/{}: at most {}, expected {}",
                 sh.shard.index,
                 sh.shard.count,
                 sh.tiles,
                 sh.of_tiles,
                 sh.instances,
                 sh.steps.bound,
+                if sh.steps.bound > self.max_steps { " (above --max-steps: refused)" } else { "" },
                 sh.steps.expected,
                 sh.steps.error,
                 sh.largest.index,
@@ -566,8 +567,8 @@ mod tests {
         assert_eq!((r, e), (0.7, 0.0));
         let (r, e) = ratio(&pairs, 400);
         assert_eq!(r, 0.7);
-        // Residuals -20, 30, -40, 30 → s² = 3400/3; se = sqrt(0.99 · s²/4)/100.
-        let want = (0.99f64 * 3400.0 / 3.0 / 4.0).sqrt() / 100.0;
+        // Residuals -20, 30, -40, 30 → s² = 3800/3; se = sqrt(0.99 · s²/4)/100.
+        let want = (0.99f64 * 3800.0 / 3.0 / 4.0).sqrt() / 100.0;
         assert!((e - want).abs() < 1e-12, "{e} vs {want}");
         assert_eq!(ratio(&[(7, 7), (9, 9)], 100), (1.0, 0.0));
     }
