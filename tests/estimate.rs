@@ -51,9 +51,9 @@ fn meta(dir: &Path) -> serde_json::Value {
 }
 
 /// A 9×16 map of the paper plane's low currents with a 150 s cap: a quarter of its instance-steps
-/// are saved by cells that settle early. 16 rows: every frequency fills two lane groups of the
-/// f64 engine, as in a large map (a group only partly filled runs slower per instance-step than
-/// the calibration, which fills them).
+/// are saved by cells that settle early. 16 rows: each frequency's instances fill the f64
+/// engine's 8 lanes twice, as in a large map (lanes left idle make a small map slower per
+/// instance-step than the calibration, which fills them).
 const ADAPTIVE: &[&str] = &[
     "map",
     "--f",
