@@ -50,18 +50,19 @@ fn meta(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("meta.json")).unwrap()).unwrap()
 }
 
-/// A 9×16 map of the paper plane's low currents with a 150 s cap: a quarter of its instance-steps
-/// are saved by cells that settle early. 16 rows: each frequency's instances fill the f64
-/// engine's 8 lanes twice, as in a large map (lanes left idle make a small map slower per
-/// instance-step than the calibration, which fills them).
+/// A 16×32 map of the paper plane's low currents above 1 Hz with a 100 s cap: a fifth of its
+/// instance-steps are saved by cells that settle early. Each frequency's 32 instances fill the f64
+/// engine's 8 lanes four times, and 16 frequencies keep both threads busy, as in a large map
+/// (lanes and threads left idle make a small map slower per instance-step than the calibration,
+/// which fills them: a 9×16 map ran at 0.66–0.73 of the estimate's speed, this one at 0.90).
 const ADAPTIVE: &[&str] = &[
     "map",
     "--f",
-    "0.2:10:9",
+    "1:10:16",
     "--im",
-    "0:1:16",
+    "0:1:32",
     "--max-time",
-    "150",
+    "100",
 ];
 
 #[test]
