@@ -77,8 +77,8 @@ pub struct BasinsCmd {
     #[serde(skip)]
     tile: Option<u32>,
     /// Say what the picture would cost, computing only a sample: its instance-steps (at most,
-    /// and expected from 64 of its cells run in full; with --shard I/N the shard's and the
-    /// merge's), the memory and disk of its outputs, and the time on each backend of this machine,
+    /// and expected: with the adaptive transient from 64 of its cells run in full; with --shard
+    /// I/N the shard's and the merge's), the memory and disk of its outputs, and the time on each backend of this machine,
     /// each calibrated by a run of about half a second. Writes nothing.
     #[arg(long)]
     #[serde(skip)]

@@ -74,9 +74,10 @@ pub struct MapCmd {
     #[arg(long, value_name = "CURVES")]
     overlay: Option<PathBuf>,
     /// Say what the map would cost, computing only a sample: its instance-steps (at most, and
-    /// expected from 64 of its instances run in full) and those of the shard with --shard I/N,
-    /// the memory and disk of its outputs, and the time on each backend of this machine (cpu f64,
-    /// cpu f32, gpu), each calibrated by a run of about half a second. Writes nothing.
+    /// expected: with the adaptive transient from 64 of its instances run in full) and those of
+    /// the shard with --shard I/N, the memory and disk of its outputs, and the time on each
+    /// backend of this machine (cpu f64, cpu f32, gpu), each calibrated by a run of about half a
+    /// second. Writes nothing.
     #[arg(long)]
     #[serde(skip)]
     estimate: bool,

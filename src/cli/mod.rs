@@ -41,7 +41,8 @@ pub struct Cli {
 enum Command {
     /// The (f, I_m) periodicity map (Figs 16, 17): label.npy, map.png, figure.png, meta.json, ...
     Map(map::MapCmd),
-    /// Assemble a sharded map (`map --shard I/N`) from its shards' directories.
+    /// Assemble a sharded map or basin picture (`map`/`basins --shard I/N`) from its shards'
+    /// directories.
     Merge(merge::MergeCmd),
     /// Basins of attraction over a θ0 × ω0 grid at fixed (f, I_m) (Fig 20b): basins.png,
     /// basins_figure.png, attractor.npy, label.npy, attractors.json, meta.json.
