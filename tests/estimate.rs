@@ -5,10 +5,15 @@
 
 mod common;
 
+use magpend::classify::attractor::IdentityTolerance;
 use magpend::engine::cpu::{CpuEngine, Precision};
 use magpend::engine::select::{Backend, EngineChoice};
-use magpend::job::{MemoryStore, Plan, Shard, Transient};
+use magpend::job::{AxisSpec, Job, MemoryStore, Plan, Shard, Transient};
+use magpend::model::{CurrentKind, Params, TorqueModel};
 use magpend::observe::Counter;
+use magpend::products::basin_estimate;
+use magpend::products::basin_shards::{self, ShardRun};
+use magpend::products::basins::{self, BasinGrid, BasinSpec};
 use magpend::products::map::{self, EstimateRun, MapSpec};
 use std::path::Path;
 use std::sync::Mutex;
@@ -208,4 +213,90 @@ fn a_fixed_transient_is_estimated_exactly_for_the_job_its_shards_and_its_arrays(
         arrays, arrays_estimated,
         "bytes of .npy arrays written vs estimated"
     );
+}
+
+#[test]
+fn a_fixed_transient_basin_picture_is_estimated_exactly_with_its_probes_and_its_shards() {
+    let _alone = ALONE.lock().unwrap_or_else(|p| p.into_inner());
+    let axis = |min, max| AxisSpec { min, max, n: 8 };
+    let spec = BasinSpec {
+        base: Job {
+            params: Params::paper(),
+            model: TorqueModel::Charges,
+            current: CurrentKind::Sine,
+            duty: 0.5,
+            instances: Vec::new(),
+        },
+        grid: BasinGrid {
+            theta: axis(-0.5, 0.5),
+            omega: axis(-1.0, 1.0),
+            f: 3.2,
+            im: 0.17,
+            probes: vec![[-0.3, 0.5], [0.2, -0.4]],
+        },
+        tol: IdentityTolerance::default(),
+        metrics: None,
+        images: false,
+    };
+    let plan = Plan {
+        transient: Transient::Fixed { periods: 40 },
+        ..Plan::default()
+    };
+    let engine = CpuEngine::new(Precision::F64, Some(2)).unwrap();
+    let choice = EngineChoice {
+        backend: Backend::Cpu,
+        precision: Precision::F64,
+        threads: Some(2),
+        adapter: None,
+    };
+    let root = tempfile::tempdir().unwrap();
+    let whole = basins::run(
+        &root.path().join("whole"),
+        &engine,
+        &spec,
+        &plan,
+        serde_json::json!({}),
+        &Counter::default(),
+    )
+    .unwrap();
+
+    let mut shard_steps = 0;
+    for index in 0..2 {
+        let shard = Shard { index, count: 2 };
+        let opts = basin_estimate::EstimateRun {
+            tile: Some(16),
+            shard: Some(shard),
+            choice: &choice,
+            max_steps: u64::MAX,
+        };
+        let est =
+            basin_estimate::estimate(&spec, &plan, &engine, &opts, &Counter::default()).unwrap();
+        assert_eq!(
+            est.steps.bound, whole.instance_steps,
+            "the job with its probes"
+        );
+        assert_eq!(est.steps.expected, whole.instance_steps);
+        assert_eq!(est.instances, 66);
+        let mine = est.shard.expect("a shard was asked for");
+        let dir = root.path().join(format!("shard-{index}"));
+        let run = basin_shards::run_shard(
+            &spec,
+            &plan,
+            &engine,
+            &ShardRun {
+                dir: &dir,
+                tile: Some(16),
+                shard,
+                resume: false,
+                max_steps: u64::MAX,
+            },
+            &Counter::default(),
+        )
+        .unwrap();
+        assert_eq!(mine.steps.bound, run.computed_steps, "shard {index}/2");
+        assert_eq!(mine.steps.expected, run.computed_steps, "shard {index}/2");
+        shard_steps += run.computed_steps;
+    }
+    // The shards integrate the 64 cells; the merge, the 2 probes.
+    assert_eq!(66 * shard_steps, 64 * whole.instance_steps);
 }
