@@ -9,6 +9,8 @@ pub mod basin_estimate;
 pub mod basin_metrics;
 pub mod basin_shards;
 pub mod basins;
+pub mod classify;
+pub mod compare;
 pub mod driver;
 pub mod estimate;
 pub mod hb;
