@@ -10,7 +10,7 @@ use magpend::io::npy;
 use magpend::render::palette;
 use serde_json::Value;
 use std::io::{Read, Write};
-use std::net::TcpStream;
+use std::net::{SocketAddr, TcpStream};
 use std::path::Path;
 use std::time::Duration;
 
@@ -61,11 +61,23 @@ fn page_assets_methods_and_hosts() {
     let wrong = get(a, "/api/map?view=base");
     assert_eq!((wrong.status, wrong.header("allow")), (405, Some("POST")));
     assert_eq!(get(a, "/?x=1").status, 400);
-    // DNS rebinding: a loopback server answers loopback host names only.
-    let evil = raw(a, "GET /api/info HTTP/1.1\r\nHost: evil.example:8765");
-    assert_eq!(evil.status, 403, "{}", evil.text());
-    assert!(evil.text().contains("Host 'evil.example:8765' refused"));
-    for host in ["localhost:1", "[::1]:8765", "127.0.0.1"] {
+    // DNS rebinding: a loopback server answers loopback host names only, whatever follows them.
+    for host in [
+        "evil.example:8765",
+        "[::1].evil.com",
+        "[::1].evil.com:8765",
+        "[::1]evil",
+        "127.0.0.1.evil.com",
+        "localhost.evil.com:80",
+    ] {
+        let evil = raw(a, &format!("GET /api/info HTTP/1.1\r\nHost: {host}"));
+        assert_eq!(
+            (evil.status, evil.text()),
+            (403, format!("Host '{host}' refused: this server answers requests for localhost only (start it with --bind to serve others)\n")),
+            "{host}"
+        );
+    }
+    for host in ["localhost:1", "[::1]:8765", "[::1]", "127.0.0.1"] {
         let r = raw(a, &format!("GET /api/job HTTP/1.1\r\nHost: {host}"));
         assert_eq!(r.status, 200, "{host}");
     }
@@ -259,6 +271,7 @@ fn bad_requests_get_a_one_line_400() {
         max_trajectory_steps: 1_000_000,
         max_trajectory_samples: 200_000,
         max_basin_cells: 64,
+        ..Limits::default()
     };
     let s = server_with(
         cache.path(),
@@ -273,7 +286,7 @@ fn bad_requests_get_a_one_line_400() {
         ("POST", "/api/map", "parameter 'f' is missing: expected MIN:MAX:N in Hz"),
         ("POST", "/api/map?f=abc&im=0:1:4", "f = 'abc': 'abc' is not MIN:MAX:N"),
         ("POST", "/api/map?f=2:1:4&im=0:1:4", "MIN = 2 is not below MAX = 1"),
-        ("POST", "/api/map?f=0:1:4&im=0:1:4", "f minimum 0 is invalid: expected frequencies > 0 Hz"),
+        ("POST", "/api/map?f=0:1:4&im=0:1:4", "the f axis starts at 0 Hz: expected frequencies > 0 Hz"),
         ("POST", "/api/map?f=1:2:0&im=0:1:4", "N = 0"),
         ("POST", "/api/map?f=1:2:4", "parameter 'im' is missing"),
         ("POST", "/api/map?f=1:2:4&im=0:1:4&lyapunov=maybe", "lyapunov = 'maybe': 'maybe' is not true or false"),
@@ -588,4 +601,410 @@ fn cli_opens_a_map_directory_and_prints_its_url() {
         err.contains("meta.json") && err.contains("expected a map directory"),
         "{err}"
     );
+}
+
+/// A small map directory written by `magpend map` into `dir`.
+fn small_map(dir: &Path) {
+    magpend()
+        .args([
+            "map",
+            "--f",
+            "1.2:3.6:6",
+            "--im",
+            "1:5:4",
+            "--transient",
+            "10",
+            "--samples",
+            "20",
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir)
+        .assert()
+        .success();
+}
+
+/// `magpend explore` started by `cmd` (stdout piped): the child, the address it serves and the
+/// line before the URL (`magpend explore: BASE on ENGINE, cache DIR`).
+fn spawn_explore(mut cmd: std::process::Command) -> (std::process::Child, SocketAddr, String) {
+    let mut child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut first = String::new();
+    std::io::BufRead::read_line(&mut out, &mut first).unwrap();
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut out, &mut line).unwrap();
+    let url = line
+        .trim()
+        .strip_prefix("open ")
+        .unwrap_or_else(|| panic!("no URL: {first}{line}"));
+    let addr = url
+        .trim_start_matches("http://")
+        .trim_end_matches('/')
+        .parse()
+        .unwrap();
+    (child, addr, first.trim().to_string())
+}
+
+/// Stops a spawned `magpend explore` with Ctrl-C and expects a clean exit.
+fn interrupt(mut child: std::process::Child) {
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+}
+
+/// The names in `dir`, sorted (empty when it does not exist).
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+#[test]
+fn oversized_request_bodies_get_413_first_and_nothing_is_allocated_for_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let mut cmd = std::process::Command::new(assert_cmd::cargo::cargo_bin("magpend"));
+    cmd.args([
+        "explore",
+        "--port",
+        "0",
+        "--quiet",
+        "--f",
+        "1.2:3.6:2",
+        "--im",
+        "1:5:2",
+        "--transient",
+        "10",
+        "--samples",
+        "20",
+        "--cache",
+    ])
+    .arg(&cache);
+    // An address-space limit far below the lengths sent: a buffer of that size cannot be had.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(&mut cmd, || {
+            let limit = libc::rlimit {
+                rlim_cur: 8 << 30,
+                rlim_max: 8 << 30,
+            };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        })
+    };
+    let (mut child, a, _) = spawn_explore(cmd);
+    let port = a.port();
+    wait_job(a, 1);
+    let before = names(&cache);
+    // The length is checked before the host, the method, the path and the request line.
+    for round in 0..3 {
+        for (length, rest) in [
+            (
+                "99999999999999",
+                format!("POST /api/cancel HTTP/1.1\r\nHost: 127.0.0.1:{port}"),
+            ),
+            (
+                "18446744073709551615",
+                format!("GET /api/info HTTP/1.1\r\nHost: 127.0.0.1:{port}"),
+            ),
+            (
+                "18446744073709551616",
+                "POST /api/map?f=1:2:3&im=0:1:2 HTTP/1.1\r\nHost: evil.example".into(),
+            ),
+            ("1025", "PUT /nowhere HTTP/1.1".into()),
+            (
+                "99999999999999999999999999999999999999",
+                "BREW /coffee HTCPCP/1.0".into(),
+            ),
+        ] {
+            let r = raw(a, &format!("{rest}\r\nContent-Length: {length}"));
+            assert_eq!(
+                (r.status, r.text()),
+                (413, format!("Content-Length {length} is above this server's limit of 1024 bytes (its API takes no request body)\n")),
+                "round {round}: {rest}"
+            );
+        }
+        let bad = raw(
+            a,
+            &format!("POST /api/cancel HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nContent-Length: -1"),
+        );
+        assert_eq!(
+            (bad.status, bad.text()),
+            (
+                400,
+                "Content-Length '-1' is not a whole number of bytes\n".into()
+            )
+        );
+    }
+    assert!(child.try_wait().unwrap().is_none(), "the server died");
+    assert_eq!(get_json(a, "/api/info")["base"]["cells_total"], 4);
+    // A body within the limit is read and ignored.
+    let small = raw(
+        a,
+        &format!(
+            "POST /api/cancel HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nContent-Length: 2\r\n\r\n{{}}"
+        ),
+    );
+    assert_eq!(small.status, 200, "{}", small.text());
+    // Nothing was written for the refused requests: no job was started, the cache is as it was.
+    assert_eq!(get_json(a, "/api/job")["job"], 1);
+    assert_eq!(names(&cache), before);
+    interrupt(child);
+}
+
+/// Fixes the receive buffer of `s` at 64 KiB (no autotuning: loopback buffers can grow to hold a
+/// whole 20 MB answer, and then a client that does not read would not stall the server).
+fn small_receive_buffer(s: &TcpStream) {
+    use std::os::fd::AsRawFd;
+    let size: libc::c_int = 64 * 1024;
+    // SAFETY: a valid socket and an int option of the right length.
+    let r = unsafe {
+        libc::setsockopt(
+            s.as_raw_fd(),
+            libc::SOL_SOCKET,
+            libc::SO_RCVBUF,
+            std::ptr::addr_of!(size).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
+    assert_eq!(r, 0, "{}", std::io::Error::last_os_error());
+}
+
+#[test]
+fn clients_that_do_not_read_large_files_hold_a_download_slot_each_until_their_deadline() {
+    let cache = tempfile::tempdir().unwrap();
+    let limits = Limits {
+        io_timeout: Duration::from_secs(3),
+        min_download_rate: 20 << 20,
+        max_downloads: 4,
+        ..Limits::default()
+    };
+    let s = server_with(
+        cache.path(),
+        Base::Compute {
+            spec: Box::new(quick_spec()),
+            plan: quick_plan(),
+        },
+        limits,
+    );
+    let a = s.addr();
+    let (st, _) = wait_job(a, 1);
+    let id = st["view"].as_str().unwrap().to_string();
+    let size = 20 << 20;
+    std::fs::write(cache.path().join(&id).join("big.bin"), vec![7u8; size]).unwrap();
+    let target = format!("/files/{id}/big.bin");
+    let port = a.port();
+    let stalled: Vec<TcpStream> = (0..4)
+        .map(|_| {
+            let mut c = TcpStream::connect(a).unwrap();
+            small_receive_buffer(&c);
+            write!(c, "GET {target} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n").unwrap();
+            c
+        })
+        .collect();
+    let started = std::time::Instant::now();
+    // The page's own requests are answered meanwhile.
+    std::thread::sleep(Duration::from_millis(300));
+    let t = std::time::Instant::now();
+    assert_eq!(get(a, "/api/info").status, 200);
+    assert_eq!(get(a, "/api/job").status, 200);
+    assert!(
+        t.elapsed() < Duration::from_secs(2),
+        "/api/info took {:?}",
+        t.elapsed()
+    );
+    // A fifth download finds every slot taken (until the stalled ones time out).
+    let refused = loop {
+        let r = get(a, &target);
+        if r.status == 503 || started.elapsed() > Duration::from_secs(3) {
+            break r;
+        }
+    };
+    assert_eq!(
+        (refused.status, refused.text()),
+        (503, "4 downloads are in progress, the most this server sends at once: retry when one has finished\n".into())
+    );
+    assert_eq!(refused.header("retry-after"), Some("1"));
+    // The stalled clients are dropped once their 4 s (3 s, and 1 s for 20 MB at 20 MB/s) are
+    // over, each with part of the file only (what the sockets' buffers held then).
+    std::thread::sleep(Duration::from_secs(6).saturating_sub(started.elapsed()));
+    for mut c in stalled {
+        c.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+        let mut got = Vec::new();
+        let _ = c.read_to_end(&mut got);
+        assert!(got.len() < size, "{} bytes of {size}", got.len());
+    }
+    let whole = get(a, &target);
+    assert_eq!((whole.status, whole.body.len()), (200, size));
+    s.shutdown();
+}
+
+#[test]
+fn flags_a_map_directory_decides_are_refused_with_it_and_leave_nothing_on_disk() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("m");
+    small_map(&map);
+    let work = dir.path().join("work");
+    let xdg = dir.path().join("xdg");
+    std::fs::create_dir(&work).unwrap();
+    let map_files = names(&map);
+    for (flags, named) in [
+        (&["--model", "fitted"][..], "--model <MODEL>"),
+        (&["--lyapunov"], "--lyapunov"),
+        (&["--transient", "5"], "--transient <PERIODS>"),
+        (&["--params", "p.toml"], "--params <FILE>"),
+        (&["--current", "square"], "--current <CURRENT>"),
+        (&["--samples", "40"], "--samples <S>"),
+        (&["--f", "1:2:3"], "--f <MIN:MAX:N>"),
+    ] {
+        let o = magpend()
+            .timeout(Duration::from_secs(60))
+            .current_dir(&work)
+            .env("XDG_CACHE_HOME", &xdg)
+            .args(["explore", "--port", "0"])
+            .arg(&map)
+            .args(flags)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flags:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("cannot be used with") && err.contains(named) && err.contains("MAPDIR"),
+            "{flags:?}: {err}"
+        );
+    }
+    assert!(names(&work).is_empty() && !xdg.exists());
+    assert_eq!(names(&map), map_files);
+}
+
+#[test]
+fn a_map_over_the_limits_is_refused_at_start_before_anything_is_created() {
+    let dir = tempfile::tempdir().unwrap();
+    let xdg = dir.path().join("xdg");
+    for (flags, message) in [
+        (
+            &["--f", "0.2:10:600", "--im", "0:5:600"][..],
+            "Error: a 600x600 map is 360000 cells: this server allows at most 262144 per request (magpend explore --max-cells)",
+        ),
+        (
+            &["--f", "0.2:10:8", "--im", "0:5:8", "--max-request-steps", "1000"],
+            "instance-steps under this plan: this server allows at most 1.00e3 per request (--max-request-steps); lower the resolution",
+        ),
+    ] {
+        let o = magpend()
+            .timeout(Duration::from_secs(60))
+            .current_dir(dir.path())
+            .env("XDG_CACHE_HOME", &xdg)
+            .args(["explore", "--port", "0"])
+            .args(flags)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{flags:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(message), "{flags:?}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+    assert_eq!(names(dir.path()), Vec::<String>::new());
+    // The same refusal from the library, for every caller.
+    let cache = dir.path().join("cache");
+    let mut spec = quick_spec();
+    spec.f.n = 1000;
+    let e = magpend::explore::start(magpend::explore::Config {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        cache: Some(cache.clone()),
+        base: Base::Compute {
+            spec: Box::new(spec),
+            plan: quick_plan(),
+        },
+        engine: cpu_engine(),
+        limits: Limits {
+            max_cells: 4096,
+            ..Limits::default()
+        },
+    })
+    .err()
+    .expect("refused");
+    assert_eq!(
+        e.to_string(),
+        "a 1000x16 map is 16000 cells: this server allows at most 4096 per request (magpend explore --max-cells)"
+    );
+    assert!(!cache.exists());
+}
+
+#[test]
+fn the_cache_is_the_users_not_the_working_directory_or_the_map_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("m");
+    small_map(&map);
+    let map_files = names(&map);
+    let work = dir.path().join("work");
+    let home = dir.path().join("home");
+    let xdg = dir.path().join("xdg");
+    std::fs::create_dir(&work).unwrap();
+    std::fs::create_dir(&home).unwrap();
+    std::fs::set_permissions(&map, std::os::unix::fs::PermissionsExt::from_mode(0o555)).unwrap();
+    let explore = |envs: &[(&str, &Path)]| {
+        let mut cmd = std::process::Command::new(assert_cmd::cargo::cargo_bin("magpend"));
+        cmd.current_dir(&work)
+            .env_remove("XDG_CACHE_HOME")
+            .env_remove("HOME")
+            .args(["explore", "--port", "0", "--quiet"])
+            .arg(&map);
+        for (k, v) in envs {
+            cmd.env(k, v);
+        }
+        cmd
+    };
+    for (envs, expected) in [
+        (
+            vec![("XDG_CACHE_HOME", xdg.as_path()), ("HOME", home.as_path())],
+            xdg.join("magpend/explore"),
+        ),
+        (
+            vec![("HOME", home.as_path())],
+            home.join(".cache/magpend/explore"),
+        ),
+    ] {
+        let (child, a, first) = spawn_explore(explore(&envs));
+        let expected = expected.canonicalize().unwrap();
+        assert!(
+            first.ends_with(&format!(", cache {}", expected.display())),
+            "{first}"
+        );
+        let (st, _) = wait_job(a, 1);
+        assert_eq!(st["state"], "done");
+        let z = post_json(a, "/api/map?f=1.5:2.5:3&im=2:4:2");
+        let (st, _) = wait_job(a, z["job"].as_u64().unwrap());
+        assert!(expected
+            .join(st["view"].as_str().unwrap())
+            .join("meta.json")
+            .is_file());
+        interrupt(child);
+    }
+    // Neither variable: refused, naming --cache.
+    let o = assert_cmd::Command::from_std(explore(&[]))
+        .timeout(Duration::from_secs(60))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(
+        err.trim(),
+        "Error: no cache directory for computed views: neither XDG_CACHE_HOME nor HOME is an absolute path; give --cache DIR"
+    );
+    std::fs::set_permissions(&map, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    assert!(names(&work).is_empty(), "{:?}", names(&work));
+    assert_eq!(names(&map), map_files);
 }

@@ -13,12 +13,32 @@ use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
+/// The flags a map directory decides (its physics and plan): `explore MAPDIR` cannot honour them.
+const MAP_FLAGS: [&str; 15] = [
+    "params",
+    "model",
+    "current",
+    "duty",
+    "dt_max",
+    "min_steps",
+    "min_periods",
+    "max_periods",
+    "max_time",
+    "check_every",
+    "transient",
+    "samples",
+    "tol_theta",
+    "tol_omega",
+    "lyapunov",
+];
+
 /// Arguments of `magpend explore`.
 #[derive(Args, Debug)]
 pub struct ExploreCmd {
     /// A map directory written by `magpend map` or `merge` to open (read-only). Without it, the map
     /// given by --f, --im, --ic and the physics and plan flags is computed into the cache.
-    #[arg(value_name = "MAPDIR")]
+    /// The flags of the physics and the plan belong to the map and are refused with it.
+    #[arg(value_name = "MAPDIR", conflicts_with_all = MAP_FLAGS)]
     mapdir: Option<PathBuf>,
     /// TCP port to listen on (0: any free port).
     #[arg(long, value_name = "PORT", default_value_t = 8765)]
@@ -26,9 +46,10 @@ pub struct ExploreCmd {
     /// Address to listen on; the default serves this machine only (use `ssh -L` from elsewhere).
     #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
     bind: IpAddr,
-    /// Directory of computed views (one run directory per box and resolution; reopening is instant).
-    #[arg(long, value_name = "DIR", default_value = "explore-cache")]
-    cache: PathBuf,
+    /// Directory of computed views (one run directory per box and resolution; reopening is
+    /// instant) [default: $XDG_CACHE_HOME/magpend/explore, else ~/.cache/magpend/explore].
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
     /// Most cells of a map request.
     #[arg(long, value_name = "CELLS", default_value_t = Limits::default().max_cells)]
     max_cells: u64,
@@ -117,7 +138,7 @@ impl ExploreCmd {
             "magpend explore: {} on {}, cache {}",
             running.base(),
             running.engine(),
-            self.cache.display()
+            running.cache().display()
         );
         println!("open {}", running.url());
         if !self.engine.quiet {

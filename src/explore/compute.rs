@@ -304,7 +304,9 @@ pub struct BasinsRequest {
 
 /// Instance-steps a basin picture can take at most.
 pub fn basins_steps_bound(plan: &Plan, req: &BasinsRequest) -> u64 {
-    instance_steps_bound(plan, req.f).saturating_mul((req.theta.n * req.omega.n) as u64)
+    instance_steps_bound(plan, req.f)
+        .saturating_mul(req.theta.n as u64)
+        .saturating_mul(req.omega.n as u64)
 }
 
 /// One attractor of a basin picture.

@@ -1,55 +1,25 @@
-//! The HTTP server: binds, builds the engine, opens or plans the base view, then answers requests
-//! on a few worker threads while one job thread computes the map in view. A client that goes away
-//! mid-answer only fails its own write; a panic in a handler becomes an HTTP 500.
+//! The server: checks the map it starts on against the limits, binds, builds the engine, opens or
+//! plans the base view, creates the cache, then answers requests (see [`super::http`]: a thread
+//! per connection, timeouts, download slots, panics answered 500) while one job thread computes
+//! the map in view.
 
 use super::command::{self, EngineFlags};
 use super::compute;
+use super::http;
 use super::jobs::Jobs;
-use super::routes::{self, Body, Method, Reply, Request};
+use super::limits::Limits;
+use super::routes;
 use super::view::{View, ViewContext};
 use crate::engine::select::EngineChoice;
 use crate::engine::Engine;
 use crate::job::Plan;
 use crate::products::map::MapSpec;
-use anyhow::{anyhow, Context, Result};
-use std::net::SocketAddr;
-use std::path::PathBuf;
+use anyhow::{anyhow, bail, Context, Result};
+use std::net::{SocketAddr, TcpListener};
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
-
-/// Threads answering requests (polls, tiles and files stay quick while one of them computes a
-/// trajectory or basins).
-const WORKERS: usize = 4;
-
-/// Per-request limits.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
-    /// Most cells of a map view.
-    pub max_cells: u64,
-    /// Most instance-steps a map or basin request may take (every cell running to its last
-    /// period).
-    pub max_steps: u64,
-    /// Most RK4 steps of a trajectory (transient and recorded).
-    pub max_trajectory_steps: u64,
-    /// Most recorded steps of a trajectory (its memory).
-    pub max_trajectory_samples: u64,
-    /// Most cells of a basin grid.
-    pub max_basin_cells: u64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            max_cells: 512 * 512,
-            max_steps: 1_000_000_000_000,
-            max_trajectory_steps: 100_000_000,
-            max_trajectory_samples: 4_000_000,
-            max_basin_cells: 128 * 128,
-        }
-    }
-}
 
 /// The map the server starts on.
 #[derive(Clone, Debug)]
@@ -70,8 +40,9 @@ pub enum Base {
 pub struct Config {
     /// Address to listen on (port 0: any free port).
     pub bind: SocketAddr,
-    /// Cache of computed views (run directories), created if missing.
-    pub cache: PathBuf,
+    /// Cache of computed views (run directories), created if missing; `None`: the per-user
+    /// [`default_cache`].
+    pub cache: Option<PathBuf>,
     /// The base map.
     pub base: Base,
     /// The engine zooms and basins are computed on.
@@ -101,6 +72,7 @@ pub struct Running {
     addr: SocketAddr,
     engine: String,
     base: String,
+    cache: PathBuf,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -130,6 +102,11 @@ impl Running {
         &self.base
     }
 
+    /// The cache directory (absolute).
+    pub fn cache(&self) -> &Path {
+        &self.cache
+    }
+
     /// Whether the server has stopped by itself (it only does on a fatal error).
     pub fn is_finished(&self) -> bool {
         self.thread.as_ref().is_none_or(|t| t.is_finished())
@@ -154,39 +131,62 @@ impl Drop for Running {
     }
 }
 
-/// Starts a server: listens on `config.bind`, builds the engine, opens or plans the base view and
-/// queues its job; returns once it answers requests.
+/// The cache of computed views when none is given: `$XDG_CACHE_HOME/magpend/explore`, else
+/// `$HOME/.cache/magpend/explore`. It is the user's, not the working directory's or the map
+/// folder's (which stays read-only); views are named by a hash of their settings, so servers
+/// started anywhere share it and reopen each other's views.
+pub fn default_cache() -> Result<PathBuf> {
+    let absolute = |var: &str| {
+        std::env::var_os(var)
+            .map(PathBuf::from)
+            .filter(|p| p.is_absolute())
+    };
+    if let Some(xdg) = absolute("XDG_CACHE_HOME") {
+        return Ok(xdg.join("magpend").join("explore"));
+    }
+    match absolute("HOME") {
+        Some(home) => Ok(home.join(".cache").join("magpend").join("explore")),
+        None => bail!(
+            "no cache directory for computed views: neither XDG_CACHE_HOME nor HOME is an absolute path; give --cache DIR"
+        ),
+    }
+}
+
+/// Starts a server: checks the map it is to compute against `config.limits` (a map over them is
+/// refused here, before anything is created), listens on `config.bind`, builds the engine, opens
+/// or plans the base view, creates the cache and queues the base view's job; returns once it
+/// answers requests.
 pub fn start(config: Config) -> Result<Running> {
-    std::fs::create_dir_all(&config.cache).with_context(|| {
-        format!(
-            "cannot create the cache directory {}",
-            config.cache.display()
-        )
-    })?;
-    let cache = config
-        .cache
-        .canonicalize()
-        .with_context(|| format!("cannot open the cache directory {}", config.cache.display()))?;
-    let http = tiny_http::Server::http(config.bind)
+    if let Base::Compute { spec, plan } = &config.base {
+        config
+            .limits
+            .check_map(spec, plan)
+            .map_err(|e| anyhow!("{e}"))?;
+    }
+    let cache = match &config.cache {
+        Some(c) => c.clone(),
+        None => default_cache()?,
+    };
+    let listener = TcpListener::bind(config.bind)
         .map_err(|e| anyhow!("cannot listen on {}: {e}", config.bind))?;
-    let addr = http
-        .server_addr()
-        .to_ip()
-        .ok_or_else(|| anyhow!("{} is not an IP address", config.bind))?;
+    let addr = listener
+        .local_addr()
+        .with_context(|| format!("cannot listen on {}", config.bind))?;
     let stop = Arc::new(AtomicBool::new(false));
-    let (ready, started) = mpsc::channel::<Result<(String, String)>>();
+    let (ready, started) = mpsc::channel::<Result<(String, String, PathBuf)>>();
     let thread = {
         let stop = stop.clone();
         std::thread::Builder::new()
             .name("magpend-explore".into())
-            .spawn(move || serve(config, cache, http, &stop, ready))
+            .spawn(move || serve(config, cache, listener, &stop, ready))
             .context("cannot start the server thread")?
     };
     match started.recv() {
-        Ok(Ok((engine, base))) => Ok(Running {
+        Ok(Ok((engine, base, cache))) => Ok(Running {
             addr,
             engine,
             base,
+            cache,
             stop,
             thread: Some(thread),
         }),
@@ -201,21 +201,36 @@ pub fn start(config: Config) -> Result<Running> {
     }
 }
 
-/// The base view and the context of all views.
+/// Creates the cache directory `cache`; answers its absolute path.
+fn create_cache(cache: &Path) -> Result<PathBuf> {
+    std::fs::create_dir_all(cache).with_context(|| {
+        format!(
+            "cannot create the cache directory {} (give another with --cache DIR)",
+            cache.display()
+        )
+    })?;
+    cache
+        .canonicalize()
+        .with_context(|| format!("cannot open the cache directory {}", cache.display()))
+}
+
+/// The base view and the context of all views (the map directory is read before the cache is
+/// created, so a directory that is not a map leaves nothing behind).
 fn prepare<'a>(
     config: &Config,
-    cache: PathBuf,
+    cache: &Path,
     engine: &'a dyn Engine,
 ) -> Result<(ViewContext<'a>, View)> {
-    let spec_params = match &config.base {
+    let opened = match &config.base {
         Base::Open(dir) => Some(compute::load_map(dir)?),
         Base::Compute { .. } => None,
     };
-    let params = match (&spec_params, &config.base) {
+    let params = match (&opened, &config.base) {
         (Some(m), _) => m.spec.params.clone(),
         (None, Base::Compute { spec, .. }) => spec.params.clone(),
         (None, Base::Open(_)) => unreachable!("an opened base is loaded above"),
     };
+    let cache = create_cache(cache)?;
     let params_file = command::params_path(&cache, &params);
     if let Some(p) = &params_file {
         crate::io::atomic::write_atomic(p, command::params_toml(&params).as_bytes())?;
@@ -226,7 +241,7 @@ fn prepare<'a>(
         cache,
         params_file,
     };
-    let base = match (&config.base, spec_params) {
+    let base = match (&config.base, opened) {
         (Base::Open(dir), Some(map)) => ctx.loaded(dir, map),
         (Base::Compute { spec, plan }, _) => ctx.computed((**spec).clone(), *plan),
         (Base::Open(_), None) => unreachable!("an opened base is loaded above"),
@@ -237,9 +252,9 @@ fn prepare<'a>(
 fn serve(
     config: Config,
     cache: PathBuf,
-    http: tiny_http::Server,
+    listener: TcpListener,
     stop: &AtomicBool,
-    ready: mpsc::Sender<Result<(String, String)>>,
+    ready: mpsc::Sender<Result<(String, String, PathBuf)>>,
 ) {
     let engine = match compute::build_engine(&config.engine) {
         Ok(e) => e,
@@ -248,7 +263,7 @@ fn serve(
             return;
         }
     };
-    let (ctx, base) = match prepare(&config, cache, engine.as_ref()) {
+    let (ctx, base) = match prepare(&config, &cache, engine.as_ref()) {
         Ok(v) => v,
         Err(e) => {
             let _ = ready.send(Err(e));
@@ -260,10 +275,7 @@ fn serve(
         Base::Compute { spec, .. } => format!("a {}x{} map", spec.f.n, spec.im.n),
     };
     let state = State {
-        loopback: http
-            .server_addr()
-            .to_ip()
-            .is_some_and(|a| a.ip().is_loopback()),
+        loopback: listener.local_addr().is_ok_and(|a| a.ip().is_loopback()),
         ctx,
         base: Arc::new(base),
         jobs: Jobs::default(),
@@ -271,85 +283,17 @@ fn serve(
         compute: Mutex::new(()),
     };
     state.jobs.submit(state.base.clone());
-    let _ = ready.send(Ok((engine.describe(), described)));
+    let _ = ready.send(Ok((engine.describe(), described, state.ctx.cache.clone())));
+    let settings = http::Settings {
+        timeout: config.limits.io_timeout,
+        min_rate: config.limits.min_download_rate,
+        max_downloads: config.limits.max_downloads,
+    };
     std::thread::scope(|s| {
         s.spawn(|| state.jobs.work(state.ctx.engine));
-        for _ in 0..WORKERS {
-            s.spawn(|| answer_requests(&state, &http, stop));
-        }
-        while !stop.load(Ordering::SeqCst) {
-            std::thread::sleep(Duration::from_millis(50));
-        }
+        http::serve(&listener, settings, stop, &|req: &http::Request| {
+            routes::handle(&state, req)
+        });
         state.jobs.close();
     });
-}
-
-/// One worker: answers requests until `stop`.
-fn answer_requests(state: &State, http: &tiny_http::Server, stop: &AtomicBool) {
-    while !stop.load(Ordering::SeqCst) {
-        let Ok(Some(rq)) = http.recv_timeout(Duration::from_millis(100)) else {
-            continue;
-        };
-        let header = |name: &'static str| {
-            rq.headers()
-                .iter()
-                .find(|h| h.field.equiv(name))
-                .map(|h| h.value.as_str().to_string())
-        };
-        let req = Request {
-            method: match rq.method() {
-                tiny_http::Method::Get | tiny_http::Method::Head => Method::Get,
-                tiny_http::Method::Post => Method::Post,
-                _ => Method::Other,
-            },
-            url: rq.url().to_string(),
-            host: header("Host"),
-            origin: header("Origin"),
-        };
-        let reply =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| routes::handle(state, &req)))
-                .unwrap_or_else(|_| {
-                    Reply::refuse(500, "internal error (a bug in magpend explore)")
-                });
-        // An error here is the client gone mid-answer: nothing to do but serve the next one.
-        let _ = respond(rq, reply);
-    }
-}
-
-fn header(name: &str, value: &str) -> tiny_http::Header {
-    tiny_http::Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("ASCII header")
-}
-
-fn respond(rq: tiny_http::Request, reply: Reply) -> std::io::Result<()> {
-    let status = tiny_http::StatusCode(reply.status);
-    let mut headers = vec![
-        header("Content-Type", reply.content_type),
-        header("Cache-Control", "no-store"),
-        header("X-Content-Type-Options", "nosniff"),
-    ];
-    if let Some(a) = reply.allow {
-        headers.push(header("Allow", a));
-    }
-    match reply.body {
-        Body::Bytes(b) => {
-            let mut r = tiny_http::Response::from_data(b).with_status_code(status);
-            for h in headers {
-                r.add_header(h);
-            }
-            rq.respond(r)
-        }
-        Body::File(path) => match std::fs::File::open(&path) {
-            Ok(file) => {
-                let mut r = tiny_http::Response::from_file(file).with_status_code(status);
-                for h in headers {
-                    r.add_header(h);
-                }
-                rq.respond(r)
-            }
-            Err(e) => rq.respond(
-                tiny_http::Response::from_string(format!("cannot read {}: {e}\n", path.display()))
-                    .with_status_code(500),
-            ),
-        },
-    }
 }

@@ -7,7 +7,7 @@ use super::command::{self, EngineFlags};
 use super::compute::{self, Layers};
 use crate::engine::Engine;
 use crate::job::tiles::Tiling;
-use crate::job::{AxisSpec, Plan};
+use crate::job::Plan;
 use crate::products::map::MapSpec;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -126,20 +126,6 @@ impl ViewContext<'_> {
             },
             command,
         }
-    }
-
-    /// The zoom of `base` onto the box `f` × `im`, with or without Lyapunov exponents.
-    pub fn zoom(&self, base: &View, f: AxisSpec, im: AxisSpec, lyapunov: bool) -> View {
-        let spec = MapSpec {
-            f,
-            im,
-            ..base.spec.clone()
-        };
-        let plan = Plan {
-            lyapunov,
-            ..base.plan
-        };
-        self.computed(spec, plan)
     }
 }
 

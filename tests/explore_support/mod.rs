@@ -45,18 +45,23 @@ pub fn quick_spec() -> MapSpec {
     }
 }
 
+/// The CPU f64 engine.
+pub fn cpu_engine() -> EngineChoice {
+    EngineChoice {
+        backend: Backend::Cpu,
+        precision: Precision::F64,
+        threads: None,
+        adapter: None,
+    }
+}
+
 /// A server on 127.0.0.1 (any free port) computing `base` with the CPU f64 engine.
 pub fn server_with(cache: &Path, base: Base, limits: Limits) -> Running {
     explore::start(Config {
         bind: "127.0.0.1:0".parse().unwrap(),
-        cache: cache.to_path_buf(),
+        cache: Some(cache.to_path_buf()),
         base,
-        engine: EngineChoice {
-            backend: Backend::Cpu,
-            precision: Precision::F64,
-            threads: None,
-            adapter: None,
-        },
+        engine: cpu_engine(),
         limits,
     })
     .expect("server starts")
