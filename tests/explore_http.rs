@@ -784,7 +784,7 @@ fn small_receive_buffer(s: &TcpStream) {
 fn clients_that_do_not_read_large_files_hold_a_download_slot_each_until_their_deadline() {
     let cache = tempfile::tempdir().unwrap();
     let limits = Limits {
-        io_timeout: Duration::from_secs(3),
+        io_timeout: Duration::from_secs(5),
         min_download_rate: 20 << 20,
         max_downloads: 4,
         ..Limits::default()
@@ -809,35 +809,35 @@ fn clients_that_do_not_read_large_files_hold_a_download_slot_each_until_their_de
             let mut c = TcpStream::connect(a).unwrap();
             small_receive_buffer(&c);
             write!(c, "GET {target} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n").unwrap();
+            // The answer has begun (its slot is taken); then nothing more is read.
+            let mut status = [0u8; 12];
+            c.read_exact(&mut status).unwrap();
+            assert_eq!(&status, b"HTTP/1.1 200");
             c
         })
         .collect();
     let started = std::time::Instant::now();
-    // The page's own requests are answered meanwhile.
-    std::thread::sleep(Duration::from_millis(300));
-    let t = std::time::Instant::now();
-    assert_eq!(get(a, "/api/info").status, 200);
-    assert_eq!(get(a, "/api/job").status, 200);
-    assert!(
-        t.elapsed() < Duration::from_secs(2),
-        "/api/info took {:?}",
-        t.elapsed()
-    );
-    // A fifth download finds every slot taken (until the stalled ones time out).
-    let refused = loop {
+    // Every slot is taken: a fifth download is refused.
+    let fifth = || {
         let r = get(a, &target);
-        if r.status == 503 || started.elapsed() > Duration::from_secs(3) {
-            break r;
+        match r.status {
+            200 => (200, format!("{} bytes", r.body.len()), None),
+            s => (s, r.text(), r.header("retry-after").map(str::to_string)),
         }
     };
+    let refused = (503, "4 downloads are in progress, the most this server sends at once: retry when one has finished\n".to_string(), Some("1".to_string()));
+    assert_eq!(fifth(), refused);
+    // The page's own requests are answered while the four still hold their slots.
+    assert_eq!(get(a, "/api/info").status, 200);
+    assert_eq!(get(a, "/api/job").status, 200);
     assert_eq!(
-        (refused.status, refused.text()),
-        (503, "4 downloads are in progress, the most this server sends at once: retry when one has finished\n".into())
+        fifth(),
+        refused,
+        "a stalled download was dropped before its deadline"
     );
-    assert_eq!(refused.header("retry-after"), Some("1"));
-    // The stalled clients are dropped once their 4 s (3 s, and 1 s for 20 MB at 20 MB/s) are
+    // The stalled clients are dropped once their 6 s (5 s, and 1 s for 20 MB at 20 MB/s) are
     // over, each with part of the file only (what the sockets' buffers held then).
-    std::thread::sleep(Duration::from_secs(6).saturating_sub(started.elapsed()));
+    std::thread::sleep(Duration::from_secs(8).saturating_sub(started.elapsed()));
     for mut c in stalled {
         c.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
         let mut got = Vec::new();

@@ -180,16 +180,17 @@ where
                 busy(stream);
                 continue;
             };
-            let (open, downloads) = (&open, &downloads);
-            let spawned = std::thread::Builder::new()
+            let downloads = &downloads;
+            // The ticket leaves the open set when the thread ends, however it ends (or when it
+            // cannot be started); nothing a connection does reaches the scope as a panic.
+            let _ = std::thread::Builder::new()
                 .name("magpend-explore-http".into())
                 .spawn_scoped(s, move || {
-                    connection(stream, settings, downloads, handler);
-                    open.leave(ticket);
+                    let _ticket = ticket;
+                    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        connection(stream, settings, downloads, handler)
+                    }));
                 });
-            if spawned.is_err() {
-                open.leave(ticket);
-            }
         }
         open.close_all();
     });
@@ -214,9 +215,19 @@ struct Open {
     inner: Mutex<(u64, HashMap<u64, TcpStream>)>,
 }
 
+/// A connection's place in [`Open`], given back when dropped.
+struct Ticket<'a>(&'a Open, u64);
+
+impl Drop for Ticket<'_> {
+    fn drop(&mut self) {
+        let mut g = self.0.inner.lock().unwrap_or_else(|p| p.into_inner());
+        g.1.remove(&self.1);
+    }
+}
+
 impl Open {
     /// Registers `stream`; `None` when [`MAX_CONNECTIONS`] are open.
-    fn enter(&self, stream: &TcpStream) -> Option<u64> {
+    fn enter(&self, stream: &TcpStream) -> Option<Ticket<'_>> {
         let mut g = self.inner.lock().unwrap_or_else(|p| p.into_inner());
         if g.1.len() >= MAX_CONNECTIONS {
             return None;
@@ -225,12 +236,7 @@ impl Open {
         g.0 += 1;
         let ticket = g.0;
         g.1.insert(ticket, clone);
-        Some(ticket)
-    }
-
-    fn leave(&self, ticket: u64) {
-        let mut g = self.inner.lock().unwrap_or_else(|p| p.into_inner());
-        g.1.remove(&ticket);
+        Some(Ticket(self, ticket))
     }
 
     /// Shuts every open socket down, so that their threads' reads and writes end now.
@@ -616,9 +622,10 @@ mod tests {
     fn ask(addr: SocketAddr, head: &str) -> (u16, String) {
         let mut s = TcpStream::connect(addr).unwrap();
         s.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        // A connection closed without an answer reads as status 0.
         write!(s, "{head}\r\n\r\n").unwrap();
         let mut text = String::new();
-        s.read_to_string(&mut text).unwrap();
+        let _ = s.read_to_string(&mut text);
         let status = text
             .split(' ')
             .nth(1)
@@ -640,8 +647,11 @@ mod tests {
         };
         std::thread::scope(|s| {
             s.spawn(|| serve(&listener, settings, &stop, &handler));
-            test(addr);
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| test(addr)));
             stop.store(true, Ordering::SeqCst);
+            if let Err(p) = outcome {
+                std::panic::resume_unwind(p);
+            }
         });
     }
 
