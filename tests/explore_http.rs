@@ -784,7 +784,7 @@ fn small_receive_buffer(s: &TcpStream) {
 fn clients_that_do_not_read_large_files_hold_a_download_slot_each_until_their_deadline() {
     let cache = tempfile::tempdir().unwrap();
     let limits = Limits {
-        io_timeout: Duration::from_secs(5),
+        io_timeout: Duration::from_secs(4),
         min_download_rate: 20 << 20,
         max_downloads: 4,
         ..Limits::default()
@@ -804,18 +804,29 @@ fn clients_that_do_not_read_large_files_hold_a_download_slot_each_until_their_de
     std::fs::write(cache.path().join(&id).join("big.bin"), vec![7u8; size]).unwrap();
     let target = format!("/files/{id}/big.bin");
     let port = a.port();
-    let stalled: Vec<TcpStream> = (0..4)
-        .map(|_| {
-            let mut c = TcpStream::connect(a).unwrap();
-            small_receive_buffer(&c);
-            write!(c, "GET {target} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n").unwrap();
-            // The answer has begun (its slot is taken); then nothing more is read.
-            let mut status = [0u8; 12];
-            c.read_exact(&mut status).unwrap();
-            assert_eq!(&status, b"HTTP/1.1 200");
-            c
-        })
-        .collect();
+    // Three clients read nothing after the answer has begun (its slot is taken), a fourth reads
+    // it at about 1 MB/s, slower than the 20 MB/s asked for.
+    let begin = || {
+        let mut c = TcpStream::connect(a).unwrap();
+        small_receive_buffer(&c);
+        c.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+        write!(c, "GET {target} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n").unwrap();
+        let mut status = [0u8; 12];
+        c.read_exact(&mut status).unwrap();
+        assert_eq!(&status, b"HTTP/1.1 200");
+        c
+    };
+    let stalled: Vec<TcpStream> = (0..3).map(|_| begin()).collect();
+    let mut slow = begin();
+    let slow = std::thread::spawn(move || {
+        let mut buf = vec![0u8; 64 << 10];
+        let mut got = 12;
+        while let Ok(n @ 1..) = slow.read(&mut buf) {
+            got += n;
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        got
+    });
     let started = std::time::Instant::now();
     // Every slot is taken: a fifth download is refused.
     let fifth = || {
@@ -835,15 +846,21 @@ fn clients_that_do_not_read_large_files_hold_a_download_slot_each_until_their_de
         refused,
         "a stalled download was dropped before its deadline"
     );
-    // The stalled clients are dropped once their 6 s (5 s, and 1 s for 20 MB at 20 MB/s) are
-    // over, each with part of the file only (what the sockets' buffers held then).
-    std::thread::sleep(Duration::from_secs(8).saturating_sub(started.elapsed()));
+    // The four are dropped once their 5 s (4 s, and 1 s for 20 MB at 20 MB/s) are over, each
+    // with part of the file only: what it had read and what the sockets' buffers held then. The
+    // stalled ones start reading 4 s after that, time enough for the server to have dropped them.
+    std::thread::sleep(Duration::from_secs(9).saturating_sub(started.elapsed()));
     for mut c in stalled {
-        c.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
         let mut got = Vec::new();
         let _ = c.read_to_end(&mut got);
-        assert!(got.len() < size, "{} bytes of {size}", got.len());
+        assert!(
+            got.len() < size,
+            "a stalled client got {} bytes of {size}",
+            got.len()
+        );
     }
+    let got = slow.join().unwrap();
+    assert!(got < size, "the slow client got {got} bytes of {size}");
     let whole = get(a, &target);
     assert_eq!((whole.status, whole.body.len()), (200, size));
     s.shutdown();
