@@ -1,4 +1,4 @@
-//! CPU engine throughput on the benchmark workload of issue 3: model charges, sine current,
+//! CPU engine throughput on the benchmark workload: model charges, sine current,
 //! 4096 instances on a 64×64 grid of cell centres over the paper plane (f ∈ [0.2, 10] Hz,
 //! I_m ∈ [0, 5] A), IC (0.1, 0), N = max(400, ⌈T/2.5e-4⌉) rounded up to even.
 //!

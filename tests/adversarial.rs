@@ -1,4 +1,4 @@
-//! Issue 12, as an adversarial user: every finding reproduced against the binary, each asserting
+//! The guarantees an adversarial user tests, reproduced against the binary: each test asserts
 //! the exit status, the one-line message and what is left on disk.
 
 mod common;
@@ -61,7 +61,7 @@ fn tile(dir: &Path, t: usize) -> PathBuf {
 }
 
 #[test]
-fn finding_1a_tiles_without_a_manifest_are_refused() {
+fn tiles_without_a_manifest_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("r");
     assert!(run(&map_args(&r, "20")).status.success());
@@ -80,7 +80,7 @@ fn finding_1a_tiles_without_a_manifest_are_refused() {
 }
 
 #[test]
-fn finding_1b_1c_foreign_or_relabelled_tiles_are_recomputed_and_merge_refuses_them() {
+fn foreign_or_relabelled_tiles_are_recomputed_and_merge_refuses_them() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     assert!(run(&map_args(&a, "20")).status.success());
@@ -131,7 +131,7 @@ fn finding_1b_1c_foreign_or_relabelled_tiles_are_recomputed_and_merge_refuses_th
 }
 
 #[test]
-fn finding_2_a_second_writer_fails_at_once_and_a_dead_holders_lock_is_taken_over() {
+fn a_second_writer_fails_at_once_and_a_dead_holders_lock_is_taken_over() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("r");
     let long = "map --backend cpu --quiet --f 0.5:5:64 --im 0:2:64 --transient 3000 --samples 20 --tile 16 --out";
@@ -176,7 +176,7 @@ fn finding_2_a_second_writer_fails_at_once_and_a_dead_holders_lock_is_taken_over
 }
 
 #[test]
-fn finding_3_products_do_not_overwrite_each_other_and_foreign_dirs_are_refused() {
+fn products_do_not_overwrite_each_other_and_foreign_dirs_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("r");
     assert!(run(&map_args(&r, "20")).status.success());
@@ -234,7 +234,7 @@ fn finding_3_products_do_not_overwrite_each_other_and_foreign_dirs_are_refused()
 }
 
 #[test]
-fn finding_4_5_counters_and_allocations_are_checked_before_anything_runs() {
+fn counters_and_allocations_are_checked_before_anything_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("o");
     let o = out.to_str().unwrap();
@@ -338,7 +338,7 @@ fn finding_4_5_counters_and_allocations_are_checked_before_anything_runs() {
 }
 
 #[test]
-fn finding_6_7_ranges_that_overflow_are_refused_up_front() {
+fn ranges_that_overflow_are_refused_up_front() {
     let tmp = tempfile::tempdir().unwrap();
     let o = tmp.path().join("o");
     let o = o.to_str().unwrap();
@@ -384,7 +384,7 @@ fn finding_6_7_ranges_that_overflow_are_refused_up_front() {
 }
 
 #[test]
-fn finding_10_a_failed_write_leaves_no_temporary_file() {
+fn a_failed_write_leaves_no_temporary_file() {
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("a.npy");
     let mut f = magpend::io::atomic::AtomicFile::create(&path).unwrap();
@@ -397,7 +397,7 @@ fn finding_10_a_failed_write_leaves_no_temporary_file() {
 }
 
 #[test]
-fn finding_13_messages_are_short_and_say_what_to_type() {
+fn messages_are_short_and_say_what_to_type() {
     let long = format!("1:5:{}", "9".repeat(100_000));
     let out = magpend().args(["map", "--f", &long]).output().unwrap();
     one_line_error(&out, "more characters)");
@@ -426,7 +426,7 @@ fn finding_13_messages_are_short_and_say_what_to_type() {
 }
 
 #[test]
-fn finding_12_a_map_records_the_square_currents_effective_duty() {
+fn a_map_records_the_square_currents_effective_duty() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("r");
     let mut args = map_args(&r, "20");
@@ -454,7 +454,7 @@ fn finding_12_a_map_records_the_square_currents_effective_duty() {
 }
 
 #[test]
-fn finding_11_ambiguous_or_overflowing_parameter_sets_are_refused() {
+fn ambiguous_or_overflowing_parameter_sets_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let paper = magpend::model::params::PAPER_TOML;
     let o = tmp.path().join("o");
@@ -570,7 +570,7 @@ proptest! {
     #![proptest_config(bounded(512))]
 
     #[test]
-    fn finding_property_argument_parsers_never_panic_and_name_the_value(s in argument()) {
+    fn argument_parsers_never_panic_and_name_the_value(s in argument()) {
         use magpend::cli::parse;
         let results = std::panic::catch_unwind(|| {
             [
@@ -610,7 +610,7 @@ proptest! {
     }
 
     #[test]
-    fn finding_property_parameter_files_never_panic_and_name_the_key(
+    fn parameter_files_never_panic_and_name_the_key(
         pick in any::<proptest::sample::Index>(),
         how in 0..3usize,
         token in token(),
@@ -655,7 +655,7 @@ proptest! {
 }
 
 #[test]
-fn finding_9_conversions_and_simulations_that_overflow_are_refused() {
+fn conversions_and_simulations_that_overflow_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     fails(
         &["convert", "--a", "1e308", "--b", "1e-308"],
@@ -669,7 +669,7 @@ fn finding_9_conversions_and_simulations_that_overflow_are_refused() {
     args.extend(["--out", h]);
     fails(&args, "diverged (non-finite state)");
     assert!(!Path::new(h).exists(), "no table of NaNs, no empty folder");
-    // The ranges themselves are refused before anything runs (finding 6/7).
+    // The ranges themselves are refused before anything runs.
     fails(
         &["hb", "--im-range=-1e308:1e308:3", "--out", h],
         "is too wide",
@@ -677,7 +677,7 @@ fn finding_9_conversions_and_simulations_that_overflow_are_refused() {
 }
 
 #[test]
-fn finding_13_a_cause_is_printed_once_and_merge_names_its_engine_in_words() {
+fn a_cause_is_printed_once_and_merge_names_its_engine_in_words() {
     let tmp = tempfile::tempdir().unwrap();
     let o = tmp.path().join("o");
     let out = fails(
@@ -791,7 +791,7 @@ fn stopped_at_once(status: std::process::ExitStatus, err: &str, took: f64) {
 }
 
 #[test]
-fn finding_6_a_first_sigint_while_a_map_writes_its_outputs_stops_at_once_and_resumes() {
+fn a_first_sigint_while_a_map_writes_its_outputs_stops_at_once_and_resumes() {
     let tmp = tempfile::tempdir().unwrap();
     let r = tmp.path().join("r");
     // Cheap cells, many of them: the outputs take a few tenths of a second after the last tile.
@@ -850,7 +850,7 @@ fn finding_6_a_first_sigint_while_a_map_writes_its_outputs_stops_at_once_and_res
 }
 
 #[test]
-fn finding_6_a_first_sigint_while_writing_a_table_stops_at_once_and_leaves_nothing() {
+fn a_first_sigint_while_writing_a_table_stops_at_once_and_leaves_nothing() {
     let tmp = tempfile::tempdir().unwrap();
     let s = tmp.path().join("s");
     let args: Vec<String> = "simulate --periods 1000 --transient 0 --csv-rows-per-period 200 --out"
@@ -874,7 +874,7 @@ fn finding_6_a_first_sigint_while_writing_a_table_stops_at_once_and_leaves_nothi
 }
 
 #[test]
-fn finding_3_a_rerun_with_other_settings_is_refused_for_every_product() {
+fn a_rerun_with_other_settings_is_refused_for_every_product() {
     let tmp = tempfile::tempdir().unwrap();
     let quick = "--transient 20 --samples 20 --backend cpu --quiet";
     let cases: [(&str, &str, &str, &str); 7] = [
@@ -969,7 +969,7 @@ fn finding_3_a_rerun_with_other_settings_is_refused_for_every_product() {
 }
 
 #[test]
-fn finding_13_flags_that_a_mode_ignores_are_refused() {
+fn flags_that_a_mode_ignores_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let o = tmp.path().join("o");
     let o = o.to_str().unwrap();
@@ -1033,7 +1033,7 @@ fn finding_13_flags_that_a_mode_ignores_are_refused() {
 }
 
 #[test]
-fn finding_10_a_full_disk_is_one_line_and_leaves_no_temporary_file() {
+fn a_full_disk_is_one_line_and_leaves_no_temporary_file() {
     let tmp = tempfile::tempdir().unwrap();
     let bin = assert_cmd::cargo::cargo_bin("magpend");
     // RLIMIT_FSIZE: a write past 16 KiB fails with EFBIG, as a full disk fails with ENOSPC.
