@@ -390,13 +390,14 @@ impl Record {
     }
 }
 
-/// Refuses counts per revolution that are not a finite number > 0.
+/// Refuses counts per revolution that are not a finite number ≥ 1 (an encoder counts at least
+/// once per turn; 1e-300 would turn a count into an infinite angle).
 pub(crate) fn check_counts_per_rev(cpr: f64) -> Result<(), String> {
-    if cpr.is_finite() && cpr > 0.0 {
+    if cpr.is_finite() && cpr >= 1.0 {
         Ok(())
     } else {
         Err(format!(
-            "counts_per_rev = {}: expected a finite number > 0 (the encoder's counts per revolution)",
+            "counts_per_rev = {}: expected a finite number ≥ 1 (the encoder's counts per revolution)",
             crate::io::text::num(cpr)
         ))
     }

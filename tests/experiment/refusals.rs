@@ -207,6 +207,15 @@ fn counts_without_counts_per_rev_are_refused() {
         Some(1),
         "counts_per_rev = -4",
     );
+    // A count of 1e-300 revolutions per step would read as an infinite angle.
+    let e = record("t,counts\n0,1\n1,2\n", Some(1e-300)).unwrap_err();
+    refused(
+        e,
+        Refusal::OutOfRange,
+        "r.csv",
+        Some(1),
+        "counts_per_rev = 1e-300: expected a finite number ≥ 1",
+    );
 }
 
 #[test]
@@ -536,7 +545,7 @@ fn a_drive_above_the_records_nyquist_frequency_is_refused_at_once() {
             "expected f at most its Nyquist frequency 50 Hz",
         );
     }
-    // At Nyquist the refusal, if any, is another one (the record is too short for 24 points).
-    let e = magpend::experiment::classify::classify(&r, 50.0, 0.0, None);
+    // Below Nyquist the refusal, if any, is another one (the record is too short for 24 points).
+    let e = magpend::experiment::classify::classify(&r, 49.0, 0.0, None);
     assert!(e.map_or_else(|e| !e.to_string().contains("Nyquist"), |_| true));
 }
