@@ -117,6 +117,7 @@ pub mod classify;
 #[doc(hidden)]
 pub mod cli;
 pub mod engine;
+pub mod experiment;
 pub mod explore;
 pub mod integrate;
 pub mod io;

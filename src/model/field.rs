@@ -6,6 +6,7 @@
 
 use super::friction::stribeck;
 pub use super::laws::{Charges, Fitted, TorqueLaw};
+use super::keys::Values;
 use super::laws::{TorqueModel, LAW_CONSTANTS};
 use super::params::Params;
 use crate::integrate::{exp_decay, Field, Real, Stage};
@@ -35,19 +36,40 @@ pub struct Coeffs<R> {
 }
 
 impl<R: Real> Coeffs<R> {
-    /// Converts a parameter set.
+    /// Converts a parameter set (built in f64, then rounded to `R`).
     pub fn new(p: &Params) -> Self {
-        let r = R::from_f64;
+        Coeffs::<f64>::from_values(&Values::of(p)).map(R::from_f64)
+    }
+
+    /// Builds the constants from a set's values in precision `R` (dual numbers seeded in some
+    /// values carry the derivatives in them into every constant that depends on them).
+    pub fn from_values(v: &Values<R>) -> Self {
+        let one = R::from_f64(1.0);
         Coeffs {
-            inv_j: r(1.0 / p.j),
-            beta: r(p.beta),
-            c: r(p.c),
-            gamma: r(p.gamma),
-            mc: r(p.mc),
-            ms_minus_mc: r(p.ms - p.mc),
-            inv_vs: r(1.0 / p.vs),
-            chi: r(p.chi),
-            law: TorqueModel::ALL.map(|m| crate::with_torque_law!(m, L => L::constants(p)).map(r)),
+            inv_j: one / v.j,
+            beta: v.beta,
+            c: v.c,
+            gamma: v.gamma,
+            mc: v.mc,
+            ms_minus_mc: v.ms - v.mc,
+            inv_vs: one / v.vs,
+            chi: v.chi,
+            law: TorqueModel::ALL.map(|m| crate::with_torque_law!(m, L => L::constants(v))),
+        }
+    }
+
+    /// Every constant mapped by `f` (e.g. rounded to another precision).
+    pub fn map<S>(&self, f: impl Fn(R) -> S) -> Coeffs<S> {
+        Coeffs {
+            inv_j: f(self.inv_j),
+            beta: f(self.beta),
+            c: f(self.c),
+            gamma: f(self.gamma),
+            mc: f(self.mc),
+            ms_minus_mc: f(self.ms_minus_mc),
+            inv_vs: f(self.inv_vs),
+            chi: f(self.chi),
+            law: self.law.map(|l| l.map(&f)),
         }
     }
 }

@@ -4,12 +4,14 @@
 pub mod current;
 pub mod field;
 pub mod friction;
+pub mod keys;
 pub mod laws;
 pub mod params;
 pub mod system;
 
 pub use current::{Current, CurrentKind};
 pub use field::Coeffs;
+pub use keys::{Key, Values};
 pub use laws::{Charges, Fitted, TorqueLaw, TorqueModel};
 pub use params::{ParamError, Params};
 pub use system::Driven;

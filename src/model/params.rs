@@ -391,9 +391,7 @@ impl Params {
     /// σ of eq. (3), N·m/A.
     pub fn sigma(&self) -> f64 {
         match self.charges {
-            ChargeGeometry::Physical { k, q, r, l } => {
-                k * MU0 * q / (8.0 * std::f64::consts::PI * (2.0 * l * (l + r)).sqrt())
-            }
+            ChargeGeometry::Physical { k, q, r, l } => super::keys::sigma_of(k, q, r, l),
             ChargeGeometry::Direct { sigma, .. } => sigma,
         }
     }
@@ -401,7 +399,7 @@ impl Params {
     /// ε of eq. (3).
     pub fn epsilon(&self) -> f64 {
         match self.charges {
-            ChargeGeometry::Physical { r, l, .. } => r * r / (2.0 * l * (l + r)),
+            ChargeGeometry::Physical { r, l, .. } => super::keys::epsilon_of(r, l),
             ChargeGeometry::Direct { epsilon, .. } => epsilon,
         }
     }

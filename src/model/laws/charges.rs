@@ -5,6 +5,7 @@
 use super::{ActiveZone, LawConstant, Series, TorqueLaw, TorqueModel, LAW_CONSTANTS};
 use crate::integrate::Real;
 use crate::model::field::Coeffs;
+use crate::model::keys::Values;
 use crate::model::params::Params;
 
 /// Model `charges` (eq. 3).
@@ -46,8 +47,9 @@ impl TorqueLaw for Charges {
     const WGSL: &'static str = include_str!("../../../shaders/laws/charges.wgsl");
     const CONSTANTS: &'static [LawConstant] = &[];
 
-    fn constants(p: &Params) -> [f64; LAW_CONSTANTS] {
-        [p.sigma(), p.epsilon(), 0.0, 0.0]
+    fn constants<R: Real>(v: &Values<R>) -> [R; LAW_CONSTANTS] {
+        let zero = R::from_f64(0.0);
+        [v.sigma(), v.epsilon(), zero, zero]
     }
 
     #[inline(always)]

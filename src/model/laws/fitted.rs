@@ -4,6 +4,7 @@
 use super::{ActiveZone, LawConstant, Series, TorqueLaw, TorqueModel, LAW_CONSTANTS};
 use crate::integrate::{exp_decay, Real};
 use crate::model::field::Coeffs;
+use crate::model::keys::Values;
 use crate::model::params::Params;
 
 /// Model `fitted` (eq. 6).
@@ -34,8 +35,14 @@ impl TorqueLaw for Fitted {
     const WGSL: &'static str = include_str!("../../../shaders/laws/fitted.wgsl");
     const CONSTANTS: &'static [LawConstant] = &[];
 
-    fn constants(p: &Params) -> [f64; LAW_CONSTANTS] {
-        [2.0 * p.a / p.b, 1.0 / p.b, 0.0, 0.0]
+    fn constants<R: Real>(v: &Values<R>) -> [R; LAW_CONSTANTS] {
+        let zero = R::from_f64(0.0);
+        [
+            R::from_f64(2.0) * v.a / v.b,
+            R::from_f64(1.0) / v.b,
+            zero,
+            zero,
+        ]
     }
 
     #[inline(always)]

@@ -18,6 +18,7 @@ pub use charges::Charges;
 pub use fitted::Fitted;
 
 use super::field::Coeffs;
+use super::keys::Values;
 use super::params::Params;
 use crate::choice::Choice;
 use crate::integrate::Real;
@@ -123,8 +124,10 @@ pub trait TorqueLaw: Copy + Send + Sync + 'static {
     /// laws, whose constants are Table 1's).
     const CONSTANTS: &'static [LawConstant] = &[];
 
-    /// Its constants from the parameter set, in the slots [`TorqueLaw::per_amp`] reads.
-    fn constants(p: &Params) -> [f64; LAW_CONSTANTS];
+    /// Its constants from the parameter set's values, in the slots [`TorqueLaw::per_amp`] reads,
+    /// in any precision (the engines build them in f64; dual numbers carry a fit's parameter
+    /// derivatives through them). A `[laws.NAME]` constant is `v.law_constant(Self::MODEL, key)`.
+    fn constants<R: Real>(v: &Values<R>) -> [R; LAW_CONSTANTS];
 
     /// g(θ) = torque per ampere, given θ and its sine and cosine.
     fn per_amp<R: Real>(co: &Coeffs<R>, theta: R, sin: R, cos: R) -> R;

@@ -1,0 +1,570 @@
+//! Identification of a rig's parameters from measured records: nonlinear least squares on θ by
+//! Levenberg–Marquardt ([`lm`]) over multiple shooting ([`shooting`]: each record cut into
+//! segments with their own initial states, continuity as heavily weighted residuals), with exact
+//! sensitivities from dual numbers ([`sensitivity`]), and what the records determine
+//! ([`identify`]: standard errors, 95% intervals, correlations, the unidentified combinations).
+//!
+//! [`check`] refuses what cannot be fitted before anything is integrated; [`fit`] refuses a
+//! combination the records cannot determine at the start (a decay record asked for σ), and
+//! drops one that turns out undetermined at the optimum, fitting the rest again without it.
+
+pub mod grid;
+pub mod identify;
+pub mod lm;
+pub mod segment;
+pub mod sensitivity;
+pub mod shooting;
+mod start;
+
+use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
+use crate::model::{Current, CurrentKind, Key, Params, TorqueModel};
+use identify::{analyse, describe, main_names, reduced, Z95};
+use nalgebra::{DMatrix, DVector};
+use shooting::Shooting;
+
+/// The encoder resolution of the paper's rig (HEDS-6140, 1000 counts per turn): 0.36°, rad.
+pub const PAPER_QUANTUM: f64 = 2.0 * std::f64::consts::PI / 1000.0;
+/// Default segment length, s.
+pub const DEFAULT_SEGMENT_SECONDS: f64 = 2.0;
+/// Default continuity weight (a defect of one noise unit costs w² samples' worth).
+pub const DEFAULT_CONTINUITY_WEIGHT: f64 = 100.0;
+/// The fewest samples a record needs (a segment's initial state and a little more).
+pub const MIN_SAMPLES: usize = 20;
+
+/// One measured record, as the fit reads it.
+#[derive(Clone, Debug)]
+pub struct FitRecord {
+    /// A name for messages and outputs (its file).
+    pub name: String,
+    /// Sample times on the drive's clock, s (sorted, distinct).
+    pub t: Vec<f64>,
+    /// θ at the samples, rad.
+    pub theta: Vec<f64>,
+    /// The coil current (a record without current: `dc` with amplitude 0).
+    pub current: Current,
+    /// Its frequency, Hz (sine and square).
+    pub f: Option<f64>,
+    /// The state (θ, ω) at the step before the first sample, if known (else fitted).
+    pub initial: Option<[f64; 2]>,
+    /// The encoder's step, rad (the quantisation level of θ).
+    pub quantum: f64,
+}
+
+/// How the fit is done.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitSettings {
+    /// Segment length, s.
+    pub segment_seconds: f64,
+    /// Continuity weight w (see [`shooting`]).
+    pub continuity_weight: f64,
+    /// Largest RK4 step, s (the engines' rule: N = max(min_steps, ⌈T/dt_max⌉), even).
+    pub dt_max: f64,
+    /// Least steps per forcing period.
+    pub min_steps: u32,
+    /// The iteration's stopping rules.
+    pub lm: lm::Settings,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        FitSettings {
+            segment_seconds: DEFAULT_SEGMENT_SECONDS,
+            continuity_weight: DEFAULT_CONTINUITY_WEIGHT,
+            dt_max: DEFAULT_DT_MAX,
+            min_steps: DEFAULT_MIN_STEPS,
+            lm: lm::Settings::default(),
+        }
+    }
+}
+
+/// Why a fit is refused or failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// A value or combination refused before anything is integrated.
+    #[error("{0}")]
+    Invalid(String),
+    /// The records cannot determine a combination of the asked parameters.
+    #[error("the records cannot identify {names}: the combination {combination} is undetermined (relative standard error {error}); remove {first} from the fitted parameters or add a record that moves it")]
+    Unidentified {
+        /// The parameters with most weight in the combination.
+        names: String,
+        /// The first of them.
+        first: String,
+        /// The combination of relative changes.
+        combination: String,
+        /// Its relative standard error, as text.
+        error: String,
+    },
+    /// The model cannot be integrated from the start.
+    #[error("the start set diverges on record {record}: expected a start the pendulum can be integrated from")]
+    Diverged {
+        /// The record.
+        record: String,
+    },
+}
+
+/// One fitted parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    /// The key.
+    pub key: Key,
+    /// Its start value.
+    pub start: f64,
+    /// Its fitted value (the start value when not identified).
+    pub value: f64,
+    /// Standard error, when identified.
+    pub standard_error: Option<f64>,
+    /// 95% interval, when identified.
+    pub interval: Option<(f64, f64)>,
+    /// Whether the records determine it.
+    pub identified: bool,
+}
+
+/// An undetermined combination found at the optimum (its main parameters were not fitted).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Undetermined {
+    /// The combination, e.g. `0.71 ln k − 0.71 ln Q`.
+    pub combination: String,
+    /// The parameters held at their start values because of it.
+    pub held: Vec<Key>,
+    /// Its relative standard error.
+    pub relative_error: f64,
+}
+
+/// How one record is fitted.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordFit {
+    /// The record's name.
+    pub name: String,
+    /// Its samples.
+    pub samples: usize,
+    /// Its segments.
+    pub segments: usize,
+    /// RMS of θ_model − θ, rad.
+    pub rms: f64,
+    /// The quantisation level q/√12, rad.
+    pub noise: f64,
+    /// The largest continuity defects, (θ rad, ω rad/s).
+    pub max_defect: [f64; 2],
+    /// θ_model at the samples, rad.
+    pub model: Vec<f64>,
+}
+
+/// What a fit found.
+#[derive(Clone, Debug)]
+pub struct FitResult {
+    /// The fitted set (fitted values in, everything else the start's).
+    pub params: Params,
+    /// One per asked key, in the asked order.
+    pub estimates: Vec<Estimate>,
+    /// Keys of the correlation matrix (the identified ones).
+    pub correlated: Vec<Key>,
+    /// Their correlation matrix.
+    pub correlation: DMatrix<f64>,
+    /// Combinations found undetermined at the optimum.
+    pub undetermined: Vec<Undetermined>,
+    /// Singular values of the reduced, scaled Jacobian at the optimum over the largest.
+    pub singular_values: Vec<f64>,
+    /// Per record.
+    pub records: Vec<RecordFit>,
+    /// Residual standard deviation over the noise level (1: the residuals are quantisation).
+    pub sigma_ratio: f64,
+    /// Iterations done (all passes).
+    pub iterations: u32,
+    /// Evaluations of residuals and Jacobian.
+    pub evaluations: u32,
+    /// Why the last pass stopped.
+    pub stop: lm::Stop,
+    /// The cost after each accepted step of the last pass.
+    pub history: Vec<f64>,
+    /// The segment length used, s.
+    pub segment_seconds: f64,
+    /// RK4 steps integrated (an evaluation on D directions counts once per step).
+    pub steps: u64,
+}
+
+/// The start set the fit works from: σ, ε given directly when either is fitted.
+pub fn start_set(start: &Params, keys: &[Key]) -> Params {
+    if keys.iter().any(|k| k.is_direct_charge()) {
+        start.with_direct_charges()
+    } else {
+        start.clone()
+    }
+}
+
+/// Refuses what cannot be fitted: no key, a repeated key, a key the set or the model does not
+/// use, a start value of zero, no record, a record too short or without the frequency its current
+/// needs, bad settings.
+pub fn check(
+    start: &Params,
+    model: TorqueModel,
+    keys: &[Key],
+    records: &[FitRecord],
+    settings: &FitSettings,
+) -> Result<(), FitError> {
+    let bad = |m: String| Err(FitError::Invalid(m));
+    if keys.is_empty() {
+        return bad("no parameter to fit: expected --fit with one or more keys".into());
+    }
+    for (i, k) in keys.iter().enumerate() {
+        if keys[..i].contains(k) {
+            return bad(format!(
+                "parameter {} is asked twice: expected each once",
+                k.name()
+            ));
+        }
+    }
+    let physical: Vec<&str> = keys
+        .iter()
+        .filter(|k| k.is_physical_charge())
+        .map(|k| k.name())
+        .collect();
+    let direct: Vec<&str> = keys
+        .iter()
+        .filter(|k| k.is_direct_charge())
+        .map(|k| k.name())
+        .collect();
+    if !physical.is_empty() && !direct.is_empty() {
+        return bad(format!(
+            "parameters {} and {} are the charges constants given two ways: expected either k, Q, r, l or sigma, epsilon",
+            physical.join(", "),
+            direct.join(", ")
+        ));
+    }
+    let set = start_set(start, keys);
+    for &k in keys {
+        if set.get(k).is_none() {
+            return bad(format!(
+                "parameter {} is not in the start set (it gives sigma and epsilon directly): expected sigma or epsilon",
+                k.name()
+            ));
+        }
+        if !sensitivity::used_by(&set, model, k) {
+            return bad(format!(
+                "parameter {} does not enter model {}: expected a key the model uses",
+                k.name(),
+                model.name()
+            ));
+        }
+        if set.get(k) == Some(0.0) {
+            return bad(format!(
+                "parameter {} starts at 0: expected a non-zero start value (the fit changes it relative to the start)",
+                k.name()
+            ));
+        }
+    }
+    if records.is_empty() {
+        return bad("no record to fit: expected at least one [[record]]".into());
+    }
+    for r in records {
+        if r.t.len() < MIN_SAMPLES || r.t.len() != r.theta.len() {
+            return bad(format!(
+                "record {} has {} samples: expected at least {MIN_SAMPLES} (t and theta alike)",
+                r.name,
+                r.t.len().min(r.theta.len())
+            ));
+        }
+        if matches!(r.current.kind, CurrentKind::Sine | CurrentKind::Square)
+            && !r.f.is_some_and(|f| f.is_finite() && f > 0.0)
+        {
+            return bad(format!(
+                "record {} has current {} without a frequency: expected f > 0 Hz",
+                r.name,
+                r.current.kind.name()
+            ));
+        }
+        if !(r.quantum.is_finite() && r.quantum > 0.0) {
+            return bad(format!(
+                "record {} has an encoder step of {} rad: expected a finite value > 0",
+                r.name, r.quantum
+            ));
+        }
+    }
+    let s = settings;
+    if !(s.segment_seconds.is_finite() && s.segment_seconds > 0.0) {
+        return bad(format!(
+            "segment length {} s is invalid: expected a finite value > 0",
+            s.segment_seconds
+        ));
+    }
+    if !(s.continuity_weight.is_finite() && s.continuity_weight > 0.0) {
+        return bad(format!(
+            "continuity weight {} is invalid: expected a finite value > 0",
+            s.continuity_weight
+        ));
+    }
+    if !(s.dt_max.is_finite() && s.dt_max > 0.0) {
+        return bad(format!(
+            "dt_max {} s is invalid: expected a finite value > 0",
+            s.dt_max
+        ));
+    }
+    Ok(())
+}
+
+/// RK4 steps one evaluation of the records costs (every record once, start to end).
+pub fn steps_per_evaluation(records: &[FitRecord], settings: &FitSettings) -> u64 {
+    records
+        .iter()
+        .map(|r| {
+            let g = grid::Grid::new(&r.current, r.f, settings.dt_max, settings.min_steps);
+            let (a, b) = (r.t[0], r.t[r.t.len() - 1]);
+            (g.position(b) - g.position(a)).ceil() as u64 + 2
+        })
+        .sum()
+}
+
+/// Fits `keys` of `start` under `model` to `records` (checked by [`check`]); `proceed(iteration,
+/// cost)` is told of each iteration and may stop the run.
+pub fn fit(
+    start: &Params,
+    model: TorqueModel,
+    keys: &[Key],
+    records: &[FitRecord],
+    settings: &FitSettings,
+    mut proceed: impl FnMut(u32, f64) -> bool,
+) -> Result<FitResult, FitError> {
+    check(start, model, keys, records, settings)?;
+    let set = start_set(start, keys);
+    let mut active: Vec<Key> = keys.to_vec();
+    let mut undetermined = vec![];
+    let mut iterations = 0;
+    let mut evaluations = 0;
+    let mut steps = 0;
+    // States carried from pass to pass, and the parameters reached.
+    let mut states: Option<Vec<[f64; 2]>> = None;
+    let mut reached = set.clone();
+    let mut pass = 0;
+    loop {
+        pass += 1;
+        let base = reached.clone();
+        let problem = Shooting::new(&base, model, &active, records, settings);
+        let first = states.take().unwrap_or_else(|| start::states(&problem));
+        let z0 = problem.start_point(&first);
+        let at0 = problem
+            .linearise(z0.as_slice())
+            .ok_or_else(|| diverged(&problem, &z0))?;
+        steps += problem.steps();
+        evaluations += 1;
+        if pass == 1 {
+            refuse_unidentified(&problem, &at0)?;
+        }
+        let lin = Linearised(&problem);
+        let out = lm::minimise(&lin, z0, &settings.lm, |i, c| proceed(iterations + i, c))
+            .ok_or_else(|| diverged(&problem, &problem.start_point(&first)))?;
+        iterations += out.iterations;
+        evaluations += out.evaluations;
+        steps += problem.steps() * out.evaluations as u64;
+        let z = out.z.as_slice();
+        let fitted = problem.params(z).expect("accepted points are valid sets");
+        let prediction = problem.predict(z).ok_or_else(|| diverged(&problem, &out.z))?;
+        let (data_cost, n_data) = data_cost(&problem, &prediction);
+        let dof = (n_data as f64 - problem.unknowns() as f64
+            + 2.0 * (problem.segments.len() - records.len()) as f64)
+            .max(1.0);
+        let sigma2 = 2.0 * data_cost / dof;
+        let s = reduced(&out.at.jtj, active.len())
+            .ok_or_else(|| FitError::Invalid("the segments' states are not determined by the records: expected records with samples in every segment".into()))?;
+        let u: Vec<f64> = z[..active.len()].to_vec();
+        let id = analyse(&s, &u, sigma2);
+        if !id.unidentified.is_empty() && out.stop != lm::Stop::Interrupted {
+            let names: Vec<&str> = active.iter().map(|k| k.name()).collect();
+            let mut held = vec![];
+            for un in &id.unidentified {
+                let main = main_names(&un.direction, &names);
+                let keys_held: Vec<Key> = main
+                    .iter()
+                    .filter_map(|n| Key::from_name(n))
+                    .filter(|k| !held.contains(k))
+                    .collect();
+                held.extend(keys_held.iter().copied());
+                undetermined.push(Undetermined {
+                    combination: describe(&un.direction, &names),
+                    held: keys_held,
+                    relative_error: un.relative_error,
+                });
+            }
+            // Continue from the states reached, the held keys back at their start values.
+            let mut next = fitted.clone();
+            for &k in &held {
+                next.set(k, set.get(k).expect("checked")).expect("checked");
+            }
+            reached = next;
+            states = Some((0..problem.segments.len()).map(|s| problem.state(z, s)).collect());
+            active.retain(|k| !held.contains(k));
+            if active.is_empty() {
+                return Err(unidentified_error(&undetermined[0]));
+            }
+            continue;
+        }
+        return Ok(assemble(
+            &problem,
+            &set,
+            keys,
+            fitted,
+            &out,
+            &prediction,
+            &id,
+            sigma2,
+            undetermined,
+            (iterations, evaluations, steps),
+            settings,
+        ));
+    }
+}
+
+/// The problem as LM sees it.
+struct Linearised<'a, 'b>(&'a Shooting<'b>);
+
+impl lm::Problem for Linearised<'_, '_> {
+    fn linearise(&self, z: &DVector<f64>) -> Option<lm::Linear> {
+        self.0.linearise(z.as_slice())
+    }
+}
+
+fn diverged(problem: &Shooting<'_>, z: &DVector<f64>) -> FitError {
+    let r = problem.first_divergent(z.as_slice()).unwrap_or(0);
+    FitError::Diverged {
+        record: problem.records[r].name.clone(),
+    }
+}
+
+/// ½ Σ r² of the samples alone (noise units) and their number.
+fn data_cost(problem: &Shooting<'_>, pr: &shooting::Prediction) -> (f64, usize) {
+    let mut cost = 0.0;
+    let mut n = 0;
+    for (r, rec) in problem.records.iter().enumerate() {
+        let inv = 1.0 / problem.noise(r);
+        for (m, y) in pr.theta[r].iter().zip(&rec.theta) {
+            let e = (m - y) * inv;
+            cost += 0.5 * e * e;
+        }
+        n += rec.theta.len();
+    }
+    (cost, n)
+}
+
+/// Refuses a start whose Jacobian leaves a combination undetermined even at the noise level.
+fn refuse_unidentified(problem: &Shooting<'_>, at: &lm::Linear) -> Result<(), FitError> {
+    let p = problem.keys.len();
+    let Some(s) = reduced(&at.jtj, p) else {
+        return Ok(());
+    };
+    let id = analyse(&s, &vec![0.0; p], 1.0);
+    let names: Vec<&str> = problem.keys.iter().map(|k| k.name()).collect();
+    match id.unidentified.first() {
+        None => Ok(()),
+        Some(un) => Err(unidentified_error(&Undetermined {
+            combination: describe(&un.direction, &names),
+            held: main_names(&un.direction, &names)
+                .iter()
+                .filter_map(|n| Key::from_name(n))
+                .collect(),
+            relative_error: un.relative_error,
+        })),
+    }
+}
+
+fn unidentified_error(un: &Undetermined) -> FitError {
+    let names: Vec<&str> = un.held.iter().map(|k| k.name()).collect();
+    FitError::Unidentified {
+        names: names.join(", "),
+        first: names.first().copied().unwrap_or("it").to_string(),
+        combination: un.combination.clone(),
+        error: if un.relative_error.is_finite() {
+            format!("{:.3}", un.relative_error)
+        } else {
+            "infinite".to_string()
+        },
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    problem: &Shooting<'_>,
+    set: &Params,
+    keys: &[Key],
+    fitted: Params,
+    out: &lm::Outcome,
+    prediction: &shooting::Prediction,
+    id: &identify::Identifiability,
+    sigma2: f64,
+    undetermined: Vec<Undetermined>,
+    (iterations, evaluations, steps): (u32, u32, u64),
+    settings: &FitSettings,
+) -> FitResult {
+    let active = problem.keys;
+    let cov = id.covariance.clone();
+    let estimates = keys
+        .iter()
+        .map(|&k| {
+            let start = set.get(k).expect("checked");
+            let value = fitted.get(k).expect("checked");
+            match (active.iter().position(|&a| a == k), &cov) {
+                (Some(j), Some(c)) => {
+                    let se = problem.scale[j].abs() * c[(j, j)].max(0.0).sqrt();
+                    Estimate {
+                        key: k,
+                        start,
+                        value,
+                        standard_error: Some(se),
+                        interval: Some((value - Z95 * se, value + Z95 * se)),
+                        identified: true,
+                    }
+                }
+                _ => Estimate {
+                    key: k,
+                    start,
+                    value: start,
+                    standard_error: None,
+                    interval: None,
+                    identified: false,
+                },
+            }
+        })
+        .collect();
+    let p = active.len();
+    let correlation = match &cov {
+        Some(c) => DMatrix::from_fn(p, p, |i, j| c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt()),
+        None => DMatrix::zeros(0, 0),
+    };
+    let top = id.singular_values.first().copied().unwrap_or(1.0);
+    let records = problem
+        .records
+        .iter()
+        .enumerate()
+        .map(|(r, rec)| {
+            let model = prediction.theta[r].clone();
+            let ss: f64 = model
+                .iter()
+                .zip(&rec.theta)
+                .map(|(m, y)| (m - y) * (m - y))
+                .sum();
+            RecordFit {
+                name: rec.name.clone(),
+                samples: rec.theta.len(),
+                segments: problem.segments.iter().filter(|s| s.record == r).count(),
+                rms: (ss / rec.theta.len() as f64).sqrt(),
+                noise: problem.noise(r),
+                max_defect: prediction.defects[r],
+                model,
+            }
+        })
+        .collect();
+    FitResult {
+        params: fitted,
+        estimates,
+        correlated: active.to_vec(),
+        correlation,
+        undetermined,
+        singular_values: id.singular_values.iter().map(|s| s / top).collect(),
+        records,
+        sigma_ratio: sigma2.sqrt(),
+        iterations,
+        evaluations,
+        stop: out.stop,
+        history: out.history.clone(),
+        segment_seconds: settings.segment_seconds,
+        steps,
+    }
+}

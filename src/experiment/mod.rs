@@ -1,0 +1,3 @@
+//! Measured records: the least-squares identification of a rig's parameters ([`fit`]).
+
+pub mod fit;
