@@ -14,7 +14,7 @@ pub mod lm;
 pub mod segment;
 pub mod sensitivity;
 pub mod shooting;
-mod start;
+pub mod start;
 
 use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 use crate::model::{Current, CurrentKind, Key, Params, TorqueModel};

@@ -1,11 +1,27 @@
-//! The segments' starting states from the records: θ and ω at each segment's first step from a
-//! local cubic least-squares fit to the samples within ±[`HALF_WINDOW`] of it (at least
-//! [`MIN_POINTS`] samples, the nearest ones), which averages the quantisation out (ω to about
-//! 0.02 rad/s at 500 Hz and 0.36°). The fit only needs a start near the truth: the states are
-//! unknowns of the least squares.
+//! The segments' starting states from the records, in two stages:
+//! 1. θ and ω at each segment's first step from a local cubic least-squares fit to the samples
+//!    within ±[`HALF_WINDOW`] of it (at least [`MIN_POINTS`] samples, the nearest ones), which
+//!    averages the quantisation out to ω within about 0.05–0.2 rad/s at 500 Hz and 0.36° (a
+//!    chaotic record's trajectory, λ ≈ 1.4 1/s, turns that into θ errors of tenths of a radian
+//!    over a 2 s segment, far outside the region where the least squares is nearly linear);
+//! 2. each segment's state alone fitted to the segment's samples with the start parameters, over
+//!    windows growing from [`FIRST_WINDOW`] s by doubling to the whole segment, each window's fit
+//!    starting from the last (the trajectory follows the samples a little further each time).
+//!
+//! The states stay unknowns of the joint least squares: this only starts them near the data.
 
+use super::grid::Segment;
+use super::lm::{self, Linear};
+use super::segment::integrate;
 use super::shooting::Shooting;
-use nalgebra::{Matrix4, Vector4};
+use crate::integrate::Dual;
+use crate::model::{Coeffs, TorqueLaw};
+use crate::with_torque_law;
+use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
+use rayon::prelude::*;
+
+/// The first window of the states' own fit, s.
+pub const FIRST_WINDOW: f64 = 0.125;
 
 /// Half width of the window around a segment's start, s.
 pub const HALF_WINDOW: f64 = 0.02;
@@ -13,12 +29,13 @@ pub const HALF_WINDOW: f64 = 0.02;
 pub const MIN_POINTS: usize = 9;
 
 /// Each segment's starting state: given for a record's first when the record gives it, else from
-/// the samples.
+/// the samples (both stages above).
 pub fn states(problem: &Shooting<'_>) -> Vec<[f64; 2]> {
-    problem
-        .segments
-        .iter()
-        .map(|seg| {
+    let co = Coeffs::<Dual<2>>::new(problem.start);
+    (0..problem.segments.len())
+        .into_par_iter()
+        .map(|s| {
+            let seg = &problem.segments[s];
             let rec = &problem.records[seg.record];
             if seg.index == 0 {
                 if let Some(x) = rec.initial {
@@ -26,9 +43,86 @@ pub fn states(problem: &Shooting<'_>) -> Vec<[f64; 2]> {
                 }
             }
             let t0 = problem.grids[seg.record].time(seg.start);
-            local_cubic(&rec.t, &rec.theta, t0)
+            let x = local_cubic(&rec.t, &rec.theta, t0);
+            with_torque_law!(problem.model, L => grow::<L>(problem, &co, s, x))
         })
         .collect()
+}
+
+/// Stage 2 for segment `s` from `x`.
+fn grow<L: TorqueLaw>(problem: &Shooting<'_>, co: &Coeffs<Dual<2>>, s: usize, mut x: [f64; 2]) -> [f64; 2] {
+    let seg = &problem.segments[s];
+    let h = problem.grids[seg.record].h();
+    let at = &problem.places[seg.record];
+    let mut window = FIRST_WINDOW;
+    loop {
+        let steps = ((window / h).round() as u32).min(seg.steps);
+        let end = seg.start + steps as i64;
+        let last = seg.samples.start
+            + at[seg.samples.clone()].partition_point(|p| p.step < end);
+        let part = Segment {
+            steps,
+            samples: seg.samples.start..last,
+            ..seg.clone()
+        };
+        if part.samples.len() >= 4 {
+            let fit = StateFit::<L> {
+                problem,
+                co,
+                seg: part,
+                law: std::marker::PhantomData,
+            };
+            let settings = lm::Settings {
+                max_iterations: 20,
+                ..lm::Settings::default()
+            };
+            if let Some(out) = lm::minimise(&fit, DVector::from_vec(x.to_vec()), &settings, |_, _| true) {
+                x = [out.z[0], out.z[1]];
+            }
+        }
+        if steps == seg.steps {
+            return x;
+        }
+        window *= 2.0;
+    }
+}
+
+/// One segment's state fitted alone, the parameters fixed.
+struct StateFit<'a, 'b, L> {
+    problem: &'a Shooting<'b>,
+    co: &'a Coeffs<Dual<2>>,
+    seg: Segment,
+    law: std::marker::PhantomData<L>,
+}
+
+impl<L: TorqueLaw> lm::Problem for StateFit<'_, '_, L> {
+    fn linearise(&self, z: &DVector<f64>) -> Option<Linear> {
+        let rec = &self.problem.records[self.seg.record];
+        let inv = 1.0 / self.problem.noise(self.seg.record);
+        let x0 = [Dual::variable(z[0], 0), Dual::variable(z[1], 1)];
+        let mut jtj = DMatrix::zeros(2, 2);
+        let mut jtr = DVector::zeros(2);
+        let mut cost = 0.0;
+        integrate::<Dual<2>, L>(
+            self.co,
+            &self.problem.grids[self.seg.record],
+            &self.seg,
+            &self.problem.places[self.seg.record],
+            x0,
+            |v| v.re,
+            |i, v| {
+                let r = (v.re - rec.theta[i]) * inv;
+                cost += 0.5 * r * r;
+                for a in 0..2 {
+                    jtr[a] += v.d[a] * inv * r;
+                    for b in 0..2 {
+                        jtj[(a, b)] += v.d[a] * v.d[b] * inv * inv;
+                    }
+                }
+            },
+        )?;
+        Some(Linear { cost, jtj, jtr })
+    }
 }
 
 /// θ and θ' at `t0` from a cubic least-squares fit to the samples near it.

@@ -1,0 +1,152 @@
+//! The fit benchmark: three synthetic records (a free decay from 0.9 rad, a sine-driven and a
+//! square-driven record) of `SECONDS` s at 500 Hz, made by an adaptive Dormand–Prince integrator
+//! (not the engine's RK4) from Table 1 with damping ×1.25, Coulomb friction ×0.8, σ ×1.08,
+//! ε ×0.93, quantised to 0.36°; `fit --fit beta,Mc,sigma,epsilon` from Table 1 (25% off at most),
+//! timed.
+//!
+//! ```text
+//! cargo run --release --example fit_benchmark -- [SECONDS] [SEGMENT_S] [charges|fitted]
+//! ```
+//! (defaults 30 s, the default segment length, charges; model `fitted` fits beta, Mc, a, b with
+//! a ×1.10, b ×0.95).
+
+#[path = "../tests/fit_support/synthetic.rs"]
+mod synthetic;
+
+use magpend::experiment::fit::{fit, FitSettings, PAPER_QUANTUM};
+use magpend::model::{Current, CurrentKind, Key, Params, TorqueModel};
+use std::time::Instant;
+use synthetic::{fit_record, Recipe};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let seconds: f64 = args.get(1).map_or(30.0, |s| s.parse().unwrap());
+    let mut settings = FitSettings::default();
+    if let Some(s) = args.get(2) {
+        settings.segment_seconds = s.parse().unwrap();
+    }
+    let model = match args.get(3).map(String::as_str) {
+        Some("fitted") => TorqueModel::Fitted,
+        _ => TorqueModel::Charges,
+    };
+    let start = Params::paper();
+    let mut truth = start.with_direct_charges();
+    let keys = match model {
+        TorqueModel::Charges => {
+            truth.set(Key::Sigma, start.sigma() * 1.08).unwrap();
+            truth.set(Key::Epsilon, start.epsilon() * 0.93).unwrap();
+            [Key::Beta, Key::Mc, Key::Sigma, Key::Epsilon]
+        }
+        TorqueModel::Fitted => {
+            truth.set(Key::A, start.a * 1.10).unwrap();
+            truth.set(Key::B, start.b * 0.95).unwrap();
+            [Key::Beta, Key::Mc, Key::A, Key::B]
+        }
+    };
+    truth.beta *= 1.25;
+    truth.mc *= 0.8;
+    let recipes = recipes(seconds);
+    let t0 = Instant::now();
+    let records: Vec<_> = recipes
+        .iter()
+        .map(|r| fit_record(&truth, model, r, PAPER_QUANTUM))
+        .collect();
+    let made = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let start = if std::env::var("FIT_FROM_TRUTH").is_ok() {
+        truth.clone()
+    } else {
+        start
+    };
+    let result = fit(&start, model, &keys, &records, &settings, |i, c| {
+        eprintln!("  iteration {i}: cost {c:.6e}");
+        true
+    });
+    let took = t1.elapsed().as_secs_f64();
+    let result = match result {
+        Ok(r) => r,
+        Err(e) => {
+            println!("fit refused: {e}");
+            return;
+        }
+    };
+    println!(
+        "{} records of {seconds} s at 500 Hz, model {}, segments of {} s: fit in {took:.2} s \
+         ({} iterations, {} evaluations, {:.3e} RK4 steps, stop {}); records made in {made:.2} s",
+        records.len(),
+        model.name(),
+        settings.segment_seconds,
+        result.iterations,
+        result.evaluations,
+        result.steps as f64,
+        result.stop.name()
+    );
+    println!("  σ̂/noise {:.4}", result.sigma_ratio);
+    for e in &result.estimates {
+        let t = truth.get(e.key).unwrap();
+        let se = e.standard_error.unwrap_or(f64::NAN);
+        println!(
+            "  {:<8} start {:.5e} fit {:.5e} truth {:.5e}  error {:+.3}%  se {:.2}%  z {:+.2}",
+            e.key.name(),
+            e.start,
+            e.value,
+            t,
+            100.0 * (e.value / t - 1.0),
+            100.0 * se / t,
+            (e.value - t) / se
+        );
+    }
+    for r in &result.records {
+        println!(
+            "  {:<8} rms {:.3e} rad = {:.3} noise, max defect {:.1e} rad {:.1e} rad/s",
+            r.name,
+            r.rms,
+            r.rms / r.noise,
+            r.max_defect[0],
+            r.max_defect[1]
+        );
+    }
+    println!("  correlation {:.3}", result.correlation);
+}
+
+/// The three records: decay from 0.9 rad, sine 3.2 Hz 0.5 A, square 1.3 Hz 0.3 A (uneven
+/// samples), each `seconds` long.
+pub fn recipes(seconds: f64) -> Vec<Recipe> {
+    let cur = |kind, amplitude| Current {
+        kind,
+        amplitude,
+        duty: 0.5,
+    };
+    vec![
+        Recipe {
+            name: "decay",
+            current: cur(CurrentKind::Dc, 0.0),
+            f: None,
+            x0: [0.9, 0.0],
+            t_first: 0.0,
+            rate: 500.0,
+            seconds,
+            jitter: 0.0,
+        },
+        Recipe {
+            name: "sine",
+            current: cur(CurrentKind::Sine, 0.5),
+            f: Some(3.2),
+            x0: [0.3, -0.5],
+            t_first: 1.0007,
+            rate: 500.0,
+            seconds,
+            jitter: 0.0,
+        },
+        Recipe {
+            name: "square",
+            current: cur(CurrentKind::Square, 0.3),
+            f: Some(1.3),
+            x0: [-0.3, 0.5],
+            t_first: 0.5003,
+            rate: 500.0,
+            seconds,
+            jitter: 0.3,
+        },
+    ]
+}
