@@ -85,15 +85,18 @@ fn main() {
     for e in &result.estimates {
         let t = truth.get(e.key).unwrap();
         let se = e.standard_error.unwrap_or(f64::NAN);
+        let white = e.independent_error.unwrap_or(f64::NAN);
         println!(
-            "  {:<8} start {:.5e} fit {:.5e} truth {:.5e}  error {:+.3}%  se {:.2}%  z {:+.2}",
+            "  {:<8} start {:.5e} fit {:.5e} truth {:.5e}  error {:+.3}%  se {:.3}% (independent {:.3}%)  z {:+.2} ({:+.2})",
             e.key.name(),
             e.start,
             e.value,
             t,
             100.0 * (e.value / t - 1.0),
             100.0 * se / t,
-            (e.value - t) / se
+            100.0 * white / t,
+            (e.value - t) / se,
+            (e.value - t) / white
         );
     }
     for r in &result.records {

@@ -112,6 +112,19 @@ pub fn analyse(s: &DMatrix<f64>, u: &[f64], sigma2: f64) -> Identifiability {
     }
 }
 
+/// The parameters' block of the sandwich covariance N⁻¹ B N⁻¹ (N the full normal matrix, B the
+/// scores' autocorrelation-consistent "meat"), for the first `p` unknowns; `None` when N is
+/// singular.
+pub fn sandwich(n: &DMatrix<f64>, b: &DMatrix<f64>, p: usize) -> Option<DMatrix<f64>> {
+    let chol = n.clone().cholesky()?;
+    let m = n.nrows();
+    // X = N⁻¹ E_p (the first p columns of N⁻¹); the block is Xᵀ B X.
+    let e = DMatrix::from_fn(m, p, |i, j| if i == j { 1.0 } else { 0.0 });
+    let x = chol.solve(&e);
+    let c = x.transpose() * b * &x;
+    Some((&c + c.transpose()) * 0.5)
+}
+
 /// The combination `direction` in words: `1.00 ln sigma − 0.71 ln k`, terms above 0.05 in
 /// magnitude, largest first.
 pub fn describe(direction: &[f64], names: &[&str]) -> String {

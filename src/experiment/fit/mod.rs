@@ -24,12 +24,18 @@ use shooting::Shooting;
 
 /// The encoder resolution of the paper's rig (HEDS-6140, 1000 counts per turn): 0.36°, rad.
 pub const PAPER_QUANTUM: f64 = 2.0 * std::f64::consts::PI / 1000.0;
-/// Default segment length, s.
-pub const DEFAULT_SEGMENT_SECONDS: f64 = 2.0;
+/// Default segment length, s: short enough that a chaotic record's segment follows its samples
+/// from a start 25% off (three records, Table 1 start: 1 s segments stalled on 20 s records,
+/// 0.5 s on 40 s ones, 0.25 s converged on both).
+pub const DEFAULT_SEGMENT_SECONDS: f64 = 0.25;
 /// Default continuity weight (a defect of one noise unit costs w² samples' worth).
 pub const DEFAULT_CONTINUITY_WEIGHT: f64 = 100.0;
 /// The fewest samples a record needs (a segment's initial state and a little more).
 pub const MIN_SAMPLES: usize = 20;
+/// Terms of the quantisation covariance's series (its remainder is below 0.2% of c(0)).
+pub const HARMONICS: usize = 32;
+/// Default length of a run of one encoder reading beyond which only its ends are fitted, s.
+pub const DEFAULT_REST_SECONDS: f64 = 0.5;
 
 /// One measured record, as the fit reads it.
 #[derive(Clone, Debug)]
@@ -61,6 +67,9 @@ pub struct FitSettings {
     pub dt_max: f64,
     /// Least steps per forcing period.
     pub min_steps: u32,
+    /// A run of one reading longer than this (the pendulum at rest, or moving within one
+    /// encoder count) keeps only its first and last sample, s (see [`thin_rests`]).
+    pub rest_seconds: f64,
     /// The iteration's stopping rules.
     pub lm: lm::Settings,
 }
@@ -72,6 +81,7 @@ impl Default for FitSettings {
             continuity_weight: DEFAULT_CONTINUITY_WEIGHT,
             dt_max: DEFAULT_DT_MAX,
             min_steps: DEFAULT_MIN_STEPS,
+            rest_seconds: DEFAULT_REST_SECONDS,
             lm: lm::Settings::default(),
         }
     }
@@ -112,8 +122,11 @@ pub struct Estimate {
     pub start: f64,
     /// Its fitted value (the start value when not identified).
     pub value: f64,
-    /// Standard error, when identified.
+    /// Standard error, when identified: from the sandwich N⁻¹ M N⁻¹ with M the scores'
+    /// covariance under the encoder's quantisation ([`shooting::Shooting::score_covariance`]).
     pub standard_error: Option<f64>,
+    /// The standard error σ̂² (JᵀJ)⁻¹ would give, the residuals taken as independent.
+    pub independent_error: Option<f64>,
     /// 95% interval, when identified.
     pub interval: Option<(f64, f64)>,
     /// Whether the records determine it.
@@ -138,6 +151,8 @@ pub struct RecordFit {
     pub name: String,
     /// Its samples.
     pub samples: usize,
+    /// The samples fitted (runs of one reading reduced to their ends, see [`thin_rests`]).
+    pub fitted_samples: usize,
     /// Its segments.
     pub segments: usize,
     /// RMS of θ_model − θ, rad.
@@ -293,6 +308,12 @@ pub fn check(
             s.continuity_weight
         ));
     }
+    if !(s.rest_seconds.is_finite() && s.rest_seconds > 0.0) {
+        return bad(format!(
+            "rest length {} s is invalid: expected a finite value > 0",
+            s.rest_seconds
+        ));
+    }
     if !(s.dt_max.is_finite() && s.dt_max > 0.0) {
         return bad(format!(
             "dt_max {} s is invalid: expected a finite value > 0",
@@ -300,6 +321,38 @@ pub fn check(
         ));
     }
     Ok(())
+}
+
+/// The record with every run of one reading longer than `rest_seconds` reduced to its first and
+/// last sample.
+///
+/// While the pendulum rests (or moves within one count) the encoder gives the same reading for
+/// as long as it stays there: the error of those samples is one number, not hundreds of
+/// independent ones, and fitted as independent samples it biases the parameters that set where
+/// and how the motion dies out (a 10 s decay from 0.9 rad, at rest after about 6 s: β and Mc
+/// 2.3 and 2.6 standard errors off the truth with every sample, 1.1 and 0.9 with 8 s of it).
+pub fn thin_rests(r: &FitRecord, rest_seconds: f64) -> FitRecord {
+    let n = r.t.len();
+    let mut keep = vec![true; n];
+    let mut i = 0;
+    while i < n {
+        let mut j = i;
+        while j + 1 < n && r.theta[j + 1] == r.theta[i] {
+            j += 1;
+        }
+        if r.t[j] - r.t[i] > rest_seconds {
+            keep[i + 1..j].iter_mut().for_each(|k| *k = false);
+        }
+        i = j + 1;
+    }
+    let pick = |v: &[f64]| -> Vec<f64> {
+        v.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+    };
+    FitRecord {
+        t: pick(&r.t),
+        theta: pick(&r.theta),
+        ..r.clone()
+    }
 }
 
 /// RK4 steps one evaluation of the records costs (every record once, start to end).
@@ -325,6 +378,12 @@ pub fn fit(
     mut proceed: impl FnMut(u32, f64) -> bool,
 ) -> Result<FitResult, FitError> {
     check(start, model, keys, records, settings)?;
+    let full = records;
+    let thinned: Vec<FitRecord> = records
+        .iter()
+        .map(|r| thin_rests(r, settings.rest_seconds))
+        .collect();
+    let records = &thinned[..];
     let set = start_set(start, keys);
     let mut active: Vec<Key> = keys.to_vec();
     let mut undetermined = vec![];
@@ -338,9 +397,9 @@ pub fn fit(
     loop {
         pass += 1;
         let base = reached.clone();
-        let problem = Shooting::new(&base, model, &active, records, settings);
+        let mut problem = Shooting::new(&base, model, &active, records, settings);
         let first = states.take().unwrap_or_else(|| start::states(&problem));
-        let z0 = problem.start_point(&first);
+        let mut z0 = problem.start_point(&first);
         let at0 = problem
             .linearise(z0.as_slice())
             .ok_or_else(|| diverged(&problem, &z0))?;
@@ -349,12 +408,25 @@ pub fn fit(
         if pass == 1 {
             refuse_unidentified(&problem, &at0)?;
         }
-        let lin = Linearised(&problem);
-        let out = lm::minimise(&lin, z0, &settings.lm, |i, c| proceed(iterations + i, c))
-            .ok_or_else(|| diverged(&problem, &problem.start_point(&first)))?;
-        iterations += out.iterations;
-        evaluations += out.evaluations;
-        steps += problem.steps() * out.evaluations as u64;
+        // The continuity weight raised in stages to its value, each stage from the last's end.
+        let stages = continuity_stages(settings.continuity_weight, pass == 1);
+        let mut out = None;
+        for &w in &stages {
+            problem.weight = w;
+            let lin = Linearised(&problem);
+            let o = lm::minimise(&lin, z0.clone(), &settings.lm, |i, c| proceed(iterations + i, c))
+                .ok_or_else(|| diverged(&problem, &z0))?;
+            iterations += o.iterations;
+            evaluations += o.evaluations;
+            steps += problem.steps() * o.evaluations as u64;
+            z0 = o.z.clone();
+            let stop = o.stop;
+            out = Some(o);
+            if stop == lm::Stop::Interrupted {
+                break;
+            }
+        }
+        let out = out.expect("at least one stage");
         let z = out.z.as_slice();
         let fitted = problem.params(z).expect("accepted points are valid sets");
         let prediction = problem.predict(z).ok_or_else(|| diverged(&problem, &out.z))?;
@@ -397,19 +469,47 @@ pub fn fit(
             }
             continue;
         }
+        // The parameters' covariance with the quantisation's correlations (plus any noise in
+        // excess of it).
+        let scores = problem
+            .score_covariance(z, HARMONICS, sigma2 - 1.0)
+            .ok_or_else(|| diverged(&problem, &out.z))?;
+        evaluations += 1;
+        steps += problem.steps();
+        let quantised = identify::sandwich(&out.at.jtj, &scores, active.len());
+        // The model at every sample of the records as given (the same segments: thinning keeps
+        // each record's first and last sample).
+        let whole = Shooting::new(&base, model, &active, full, settings);
+        let all = whole.predict(z).ok_or_else(|| diverged(&whole, &out.z))?;
         return Ok(assemble(
-            &problem,
+            &whole,
             &set,
             keys,
             fitted,
             &out,
-            &prediction,
+            &all,
             &id,
+            quantised.as_ref(),
             sigma2,
             undetermined,
             (iterations, evaluations, steps),
             settings,
         ));
+    }
+}
+
+/// The continuity weights of the stages: from a hundredth of `weight` up by tenfold steps (the
+/// first pass; a later pass continues at `weight`).
+///
+/// With a weak continuity each segment follows its own samples from its own state, and the
+/// parameters are drawn to what the segments agree on; raising the weight then joins the
+/// segments into one trajectory per record. Started at full weight, a chaotic record (sine 0.5 A
+/// at 3.2 Hz, 20 s) stalled in a local minimum with residuals 40 times the noise.
+fn continuity_stages(weight: f64, first: bool) -> Vec<f64> {
+    if first {
+        vec![weight / 100.0, weight / 10.0, weight]
+    } else {
+        vec![weight]
     }
 }
 
@@ -488,26 +588,29 @@ fn assemble(
     out: &lm::Outcome,
     prediction: &shooting::Prediction,
     id: &identify::Identifiability,
+    quantised: Option<&DMatrix<f64>>,
     sigma2: f64,
     undetermined: Vec<Undetermined>,
     (iterations, evaluations, steps): (u32, u32, u64),
     settings: &FitSettings,
 ) -> FitResult {
     let active = problem.keys;
-    let cov = id.covariance.clone();
+    let cov = id.covariance.as_ref().and(quantised);
     let estimates = keys
         .iter()
         .map(|&k| {
             let start = set.get(k).expect("checked");
             let value = fitted.get(k).expect("checked");
-            match (active.iter().position(|&a| a == k), &cov) {
-                (Some(j), Some(c)) => {
-                    let se = problem.scale[j].abs() * c[(j, j)].max(0.0).sqrt();
+            match (active.iter().position(|&a| a == k), cov, &id.covariance) {
+                (Some(j), Some(c), Some(white)) => {
+                    let scale = problem.scale[j].abs();
+                    let se = scale * c[(j, j)].max(0.0).sqrt();
                     Estimate {
                         key: k,
                         start,
                         value,
                         standard_error: Some(se),
+                        independent_error: Some(scale * white[(j, j)].max(0.0).sqrt()),
                         interval: Some((value - Z95 * se, value + Z95 * se)),
                         identified: true,
                     }
@@ -517,6 +620,7 @@ fn assemble(
                     start,
                     value: start,
                     standard_error: None,
+                    independent_error: None,
                     interval: None,
                     identified: false,
                 },
@@ -524,7 +628,7 @@ fn assemble(
         })
         .collect();
     let p = active.len();
-    let correlation = match &cov {
+    let correlation = match cov {
         Some(c) => DMatrix::from_fn(p, p, |i, j| c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt()),
         None => DMatrix::zeros(0, 0),
     };
@@ -543,6 +647,7 @@ fn assemble(
             RecordFit {
                 name: rec.name.clone(),
                 samples: rec.theta.len(),
+                fitted_samples: thin_rests(rec, settings.rest_seconds).t.len(),
                 segments: problem.segments.iter().filter(|s| s.record == r).count(),
                 rms: (ss / rec.theta.len() as f64).sqrt(),
                 noise: problem.noise(r),

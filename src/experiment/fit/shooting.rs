@@ -66,6 +66,9 @@ struct Local {
     end: [f64; 2],
     /// Its derivatives, (2+P) per component.
     d_end: [Vec<f64>; 2],
+    /// When asked: Σ_i g_i cos(k φ_i) and Σ_i g_i sin(k φ_i) for k = 1..=K, φ_i = 2π θ_i / q
+    /// (θ_i the model's), (2+P) each, k-major: what the quantisation's covariance needs.
+    waves: Vec<f64>,
 }
 
 /// The model at a point: θ at every sample and the continuity defects.
@@ -248,6 +251,7 @@ impl<'a> Shooting<'a> {
         co: &Coeffs<Dual<D>>,
         z: &[f64],
         s: usize,
+        harmonics: Option<usize>,
     ) -> Option<Local> {
         let seg = &self.segments[s];
         let rec = &self.records[seg.record];
@@ -257,6 +261,9 @@ impl<'a> Shooting<'a> {
         let m = 2 + self.keys.len();
         let mut a = vec![0.0; m * m];
         let mut b = vec![0.0; m];
+        let harmonics = harmonics.unwrap_or(0);
+        let mut waves = vec![0.0; harmonics * 2 * m];
+        let phase = 2.0 * std::f64::consts::PI / rec.quantum;
         let mut cost = 0.0;
         let end = integrate::<Dual<D>, L>(
             co,
@@ -268,11 +275,23 @@ impl<'a> Shooting<'a> {
             |i, v| {
                 let r = (v.re - rec.theta[i]) * inv;
                 cost += 0.5 * r * r;
+                let g = v.d.map(|d| d * inv);
                 for p in 0..m {
-                    let gp = v.d[p] * inv;
-                    b[p] += gp * r;
+                    b[p] += g[p] * r;
                     for q in p..m {
-                        a[p * m + q] += gp * v.d[q] * inv;
+                        a[p * m + q] += g[p] * g[q];
+                    }
+                }
+                if harmonics > 0 {
+                    let (s1, c1) = (v.re * phase).sin_cos();
+                    let (mut sk, mut ck) = (s1, c1);
+                    for k in 0..harmonics {
+                        let w = &mut waves[k * 2 * m..(k + 1) * 2 * m];
+                        for p in 0..m {
+                            w[p] += g[p] * ck;
+                            w[m + p] += g[p] * sk;
+                        }
+                        (sk, ck) = (sk * c1 + ck * s1, ck * c1 - sk * s1);
                     }
                 }
             },
@@ -288,43 +307,99 @@ impl<'a> Shooting<'a> {
             b,
             end: end.map(|v| v.re),
             d_end: end.map(|v| v.d[..m].to_vec()),
+            waves,
         })
     }
 
     /// Every segment's local contribution on `D`-direction dual numbers.
-    fn locals<const D: usize>(&self, z: &[f64]) -> Option<Vec<Local>> {
+    fn locals<const D: usize>(&self, z: &[f64], harmonics: Option<usize>) -> Option<Vec<Local>> {
         let p = self.params(z)?;
         let co = seeded_coeffs::<D>(&p, self.keys, &self.scale, 2)?;
         (0..self.segments.len())
             .into_par_iter()
-            .map(|s| with_torque_law!(self.model, L => self.local::<D, L>(&co, z, s)))
+            .map(|s| with_torque_law!(self.model, L => self.local::<D, L>(&co, z, s, harmonics)))
             .collect()
+    }
+
+    /// Every segment's local contribution, on as many dual directions as the keys need.
+    fn all_locals(&self, z: &[f64], harmonics: Option<usize>) -> Option<Vec<Local>> {
+        match 2 + self.keys.len() {
+            0..=4 => self.locals::<4>(z, harmonics),
+            5..=6 => self.locals::<6>(z, harmonics),
+            7..=8 => self.locals::<8>(z, harmonics),
+            9..=12 => self.locals::<12>(z, harmonics),
+            _ => self.locals::<18>(z, harmonics),
+        }
+    }
+
+    /// Local direction `d` of segment `s` → its unknown in z (`None`: a fixed state).
+    fn global(&self, s: usize, d: usize) -> Option<usize> {
+        if d < 2 {
+            self.state_at[s].map(|i| i + d)
+        } else {
+            Some(d - 2)
+        }
+    }
+
+    /// The covariance of the scores Jᵀr (noise units) that the encoder's quantisation gives at
+    /// `z`, its offset unknown (uniform within a count, independent between records), with
+    /// `harmonics` terms of its series; `excess` (≥ 0) adds white noise of that variance.
+    ///
+    /// The quantisation error of a sample is e_i = q s(θ_i/q + o), s the sawtooth x − round(x)
+    /// and o the offset. Averaged over o, E[e_i e_j] = q² c((θ_i − θ_j)/q) with
+    /// c(d) = Σ_k cos(2πkd)/(2π²k²), so errors of samples whose θ differ by a whole number of
+    /// counts are fully correlated however far apart in time (an oscillation revisits the same
+    /// angles every period): the scores' covariance is
+    /// Σ_k 12 c_k (C_k C_kᵀ + S_k S_kᵀ), C_k + i S_k = Σ_i g_i e^{ikφ_i}, φ_i = 2πθ_i/q, with the
+    /// diagonal (i = j) terms made exact. Assuming independent errors instead (σ² (JᵀJ)⁻¹)
+    /// understates the parameters' spread about twofold on quantised decays.
+    pub fn score_covariance(&self, z: &[f64], harmonics: usize, excess: f64) -> Option<DMatrix<f64>> {
+        let locals = self.all_locals(z, Some(harmonics))?;
+        let n = self.unknowns();
+        let m = 2 + self.keys.len();
+        let mut out = DMatrix::<f64>::zeros(n, n);
+        let series: f64 = (1..=harmonics)
+            .map(|k| 12.0 / (2.0 * std::f64::consts::PI.powi(2) * (k * k) as f64))
+            .sum();
+        for r in 0..self.records.len() {
+            let mut waves = vec![DVector::<f64>::zeros(n); 2 * harmonics];
+            let mut data = DMatrix::<f64>::zeros(n, n);
+            for (s, loc) in locals.iter().enumerate() {
+                if self.segments[s].record != r {
+                    continue;
+                }
+                for p in 0..m {
+                    let Some(gp) = self.global(s, p) else { continue };
+                    for k in 0..harmonics {
+                        waves[2 * k][gp] += loc.waves[k * 2 * m + p];
+                        waves[2 * k + 1][gp] += loc.waves[k * 2 * m + m + p];
+                    }
+                    for q in 0..m {
+                        if let Some(gq) = self.global(s, q) {
+                            data[(gp, gq)] += loc.a[p * m + q];
+                        }
+                    }
+                }
+            }
+            for (k, pair) in waves.chunks(2).enumerate() {
+                let c = 12.0 / (2.0 * std::f64::consts::PI.powi(2) * ((k + 1) * (k + 1)) as f64);
+                out += (&pair[0] * pair[0].transpose() + &pair[1] * pair[1].transpose()) * c;
+            }
+            out += data * (1.0 - series + excess.max(0.0));
+        }
+        Some(out)
     }
 
     /// The cost, JᵀJ and Jᵀr at `z`; `None` if the set is invalid or a segment diverges.
     pub fn linearise(&self, z: &[f64]) -> Option<super::lm::Linear> {
-        let locals = match 2 + self.keys.len() {
-            0..=4 => self.locals::<4>(z),
-            5..=6 => self.locals::<6>(z),
-            7..=8 => self.locals::<8>(z),
-            9..=12 => self.locals::<12>(z),
-            _ => self.locals::<18>(z),
-        }?;
+        let locals = self.all_locals(z, None)?;
         let n = self.unknowns();
         let m = 2 + self.keys.len();
         let mut jtj = DMatrix::<f64>::zeros(n, n);
         let mut jtr = DVector::<f64>::zeros(n);
         let mut cost = 0.0;
         for (s, loc) in locals.iter().enumerate() {
-            // Local direction → global unknown.
-            let at = self.state_at[s];
-            let global = |d: usize| -> Option<usize> {
-                if d < 2 {
-                    at.map(|i| i + d)
-                } else {
-                    Some(d - 2)
-                }
-            };
+            let global = |d: usize| self.global(s, d);
             cost += loc.cost;
             for p in 0..m {
                 let Some(gp) = global(p) else { continue };

@@ -27,26 +27,49 @@ pub const FIRST_WINDOW: f64 = 0.125;
 pub const HALF_WINDOW: f64 = 0.02;
 /// Fewest samples in the window.
 pub const MIN_POINTS: usize = 9;
+/// The window may widen to this many half widths to find its samples (at 500 Hz it never
+/// needs to); beyond, the start has no samples near it.
+pub const FAR: f64 = 5.0;
 
 /// Each segment's starting state: given for a record's first when the record gives it, else from
-/// the samples (both stages above).
+/// the samples (both stages above); a segment with no samples near its start (a gap in the
+/// record, or a rest reduced to its ends) starts where the one before it ends.
 pub fn states(problem: &Shooting<'_>) -> Vec<[f64; 2]> {
     let co = Coeffs::<Dual<2>>::new(problem.start);
-    (0..problem.segments.len())
+    let from_data: Vec<Option<[f64; 2]>> = (0..problem.segments.len())
         .into_par_iter()
         .map(|s| {
             let seg = &problem.segments[s];
             let rec = &problem.records[seg.record];
             if seg.index == 0 {
                 if let Some(x) = rec.initial {
-                    return x;
+                    return Some(x);
                 }
             }
             let t0 = problem.grids[seg.record].time(seg.start);
-            let x = local_cubic(&rec.t, &rec.theta, t0);
-            with_torque_law!(problem.model, L => grow::<L>(problem, &co, s, x))
+            let x = local_cubic(&rec.t, &rec.theta, t0)?;
+            Some(with_torque_law!(problem.model, L => grow::<L>(problem, &co, s, x)))
         })
-        .collect()
+        .collect();
+    let plain = Coeffs::<f64>::new(problem.start);
+    let mut out: Vec<[f64; 2]> = Vec::with_capacity(from_data.len());
+    for (s, x) in from_data.into_iter().enumerate() {
+        let x = x.unwrap_or_else(|| {
+            let seg = &problem.segments[s];
+            let before = (seg.index > 0).then(|| s - 1);
+            before
+                .and_then(|b| {
+                    let prev = &problem.segments[b];
+                    with_torque_law!(problem.model, L => integrate::<f64, L>(
+                        &plain, &problem.grids[prev.record], prev, &problem.places[prev.record],
+                        out[b], |v| v, |_, _| {},
+                    ))
+                })
+                .unwrap_or([problem.records[seg.record].theta[seg.samples.start.min(problem.records[seg.record].theta.len() - 1)], 0.0])
+        });
+        out.push(x);
+    }
+    out
 }
 
 /// Stage 2 for segment `s` from `x`.
@@ -125,8 +148,9 @@ impl<L: TorqueLaw> lm::Problem for StateFit<'_, '_, L> {
     }
 }
 
-/// θ and θ' at `t0` from a cubic least-squares fit to the samples near it.
-pub fn local_cubic(t: &[f64], theta: &[f64], t0: f64) -> [f64; 2] {
+/// θ and θ' at `t0` from a cubic least-squares fit to the samples near it; `None` when fewer
+/// than [`MIN_POINTS`] samples lie within [`FAR`] windows of it.
+pub fn local_cubic(t: &[f64], theta: &[f64], t0: f64) -> Option<[f64; 2]> {
     let i0 = t.partition_point(|&x| x < t0);
     let (mut lo, mut hi) = (i0, i0);
     while lo > 0 && t0 - t[lo - 1] <= HALF_WINDOW {
@@ -147,6 +171,9 @@ pub fn local_cubic(t: &[f64], theta: &[f64], t0: f64) -> [f64; 2] {
         .iter()
         .map(|x| (x - t0).abs())
         .fold(1e-12, f64::max);
+    if hi - lo < MIN_POINTS || scale > FAR * HALF_WINDOW {
+        return None;
+    }
     let mut a = Matrix4::<f64>::zeros();
     let mut b = Vector4::<f64>::zeros();
     for i in lo..hi {
@@ -155,13 +182,8 @@ pub fn local_cubic(t: &[f64], theta: &[f64], t0: f64) -> [f64; 2] {
         a += row * row.transpose();
         b += row * theta[i];
     }
-    match a.cholesky() {
-        Some(c) => {
-            let coef = c.solve(&b);
-            [coef[0], coef[1] / scale]
-        }
-        None => [theta[i0.min(theta.len() - 1)], 0.0],
-    }
+    let coef = a.cholesky()?.solve(&b);
+    Some([coef[0], coef[1] / scale])
 }
 
 #[cfg(test)]
@@ -173,7 +195,7 @@ mod tests {
         let t: Vec<f64> = (0..200).map(|i| i as f64 / 500.0).collect();
         let th: Vec<f64> = t.iter().map(|x| 0.3 - 2.0 * x + 5.0 * x * x * x).collect();
         for t0 in [0.0, 0.1, 0.3985] {
-            let [a, b] = local_cubic(&t, &th, t0);
+            let [a, b] = local_cubic(&t, &th, t0).unwrap();
             assert!((a - (0.3 - 2.0 * t0 + 5.0 * t0.powi(3))).abs() < 1e-10, "{t0}");
             assert!((b - (-2.0 + 15.0 * t0 * t0)).abs() < 1e-8, "{t0}");
         }
