@@ -10,13 +10,13 @@
 //! (defaults 30 s, the default segment length, charges; model `fitted` fits beta, Mc, a, b with
 //! a ×1.10, b ×0.95).
 
-#[path = "../tests/fit_support/synthetic.rs"]
-mod synthetic;
+#[path = "../tests/fit_support/records.rs"]
+mod records;
 
-use magpend::experiment::fit::{fit, FitSettings, PAPER_QUANTUM};
-use magpend::model::{Current, CurrentKind, Key, Params, TorqueModel};
+use magpend::experiment::fit::{fit, FitSettings};
+use magpend::experiment::synth::demo_truth;
+use magpend::model::{Key, Params, TorqueModel};
 use std::time::Instant;
-use synthetic::{fit_record, Recipe};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -30,34 +30,16 @@ fn main() {
         _ => TorqueModel::Charges,
     };
     let start = Params::paper();
-    let mut truth = start.with_direct_charges();
+    // Table 1 with β ×1.25, Mc ×0.8, σ ×1.08, ε ×0.93, a ×1.10, b ×0.95.
+    let truth = demo_truth();
     let keys = match model {
-        TorqueModel::Charges => {
-            truth.set(Key::Sigma, start.sigma() * 1.08).unwrap();
-            truth.set(Key::Epsilon, start.epsilon() * 0.93).unwrap();
-            [Key::Beta, Key::Mc, Key::Sigma, Key::Epsilon]
-        }
-        TorqueModel::Fitted => {
-            truth.set(Key::A, start.a * 1.10).unwrap();
-            truth.set(Key::B, start.b * 0.95).unwrap();
-            [Key::Beta, Key::Mc, Key::A, Key::B]
-        }
+        TorqueModel::Charges => [Key::Beta, Key::Mc, Key::Sigma, Key::Epsilon],
+        TorqueModel::Fitted => [Key::Beta, Key::Mc, Key::A, Key::B],
     };
-    truth.beta *= 1.25;
-    truth.mc *= 0.8;
-    let recipes = recipes(seconds);
     let t0 = Instant::now();
-    let records: Vec<_> = recipes
-        .iter()
-        .map(|r| fit_record(&truth, model, r, PAPER_QUANTUM))
-        .collect();
+    let records = records::records(&truth, model, seconds);
     let made = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let start = if std::env::var("FIT_FROM_TRUTH").is_ok() {
-        truth.clone()
-    } else {
-        start
-    };
     let result = fit(&start, model, &keys, &records, &settings, |i, c| {
         eprintln!("  iteration {i}: cost {c:.6e}");
         true
@@ -112,44 +94,3 @@ fn main() {
     println!("  correlation {:.3}", result.correlation);
 }
 
-/// The three records: decay from 0.9 rad, sine 3.2 Hz 0.5 A, square 1.3 Hz 0.3 A (uneven
-/// samples), each `seconds` long.
-pub fn recipes(seconds: f64) -> Vec<Recipe> {
-    let cur = |kind, amplitude| Current {
-        kind,
-        amplitude,
-        duty: 0.5,
-    };
-    vec![
-        Recipe {
-            name: "decay",
-            current: cur(CurrentKind::Dc, 0.0),
-            f: None,
-            x0: [0.9, 0.0],
-            t_first: 0.0,
-            rate: 500.0,
-            seconds,
-            jitter: 0.0,
-        },
-        Recipe {
-            name: "sine",
-            current: cur(CurrentKind::Sine, 0.5),
-            f: Some(3.2),
-            x0: [0.3, -0.5],
-            t_first: 1.0007,
-            rate: 500.0,
-            seconds,
-            jitter: 0.0,
-        },
-        Recipe {
-            name: "square",
-            current: cur(CurrentKind::Square, 0.3),
-            f: Some(1.3),
-            x0: [-0.3, 0.5],
-            t_first: 0.5003,
-            rate: 500.0,
-            seconds,
-            jitter: 0.3,
-        },
-    ]
-}

@@ -2,8 +2,8 @@
 //! differences, recovery of known parameters from synthetic records made without the engine's
 //! RK4, and the refusal of what the records cannot determine.
 
-#[path = "fit_support/synthetic.rs"]
-mod synthetic;
+#[path = "fit_support/records.rs"]
+mod records;
 
 use magpend::experiment::fit::sensitivity::{trajectory, trajectory_with_sensitivities};
 use magpend::model::{Current, CurrentKind, Key, Params, TorqueModel};

@@ -15,6 +15,10 @@ use std::ops::Range;
 /// The step clock of one drive.
 #[derive(Clone, Debug)]
 pub struct Grid {
+    /// The current.
+    current: Current,
+    /// Its frequency (periodic currents).
+    f: Option<f64>,
     /// Steps per second.
     rate: f64,
     /// Steps per period (1 for a constant current).
@@ -31,12 +35,16 @@ impl Grid {
             (CurrentKind::Sine | CurrentKind::Square, Some(f)) => {
                 let n = StepsPerPeriod::for_frequency(f, dt_max, min_steps).get();
                 Grid {
+                    current: *current,
+                    f: Some(f),
                     rate: f * n as f64,
                     n,
                     table: (0..n).map(|k| current.stage_values(k, n)).collect(),
                 }
             }
             _ => Grid {
+                current: *current,
+                f: None,
                 rate: 1.0 / dt_max,
                 n: 1,
                 table: vec![[current.mean(1); 3]],
@@ -63,6 +71,43 @@ impl Grid {
     #[inline]
     pub fn stages(&self, k: i64) -> [f64; 3] {
         self.table[k.rem_euclid(self.n as i64) as usize]
+    }
+}
+
+/// The part-step from a time between two steps to the next step: how a state given at a
+/// record's first sample reaches the clock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lead {
+    /// The step it ends on.
+    pub step: i64,
+    /// Its length, s (less than a step).
+    pub h: f64,
+    /// The current at its start, middle and end.
+    pub current: [f64; 3],
+}
+
+impl Grid {
+    /// The part-step from `t0` to the next step, `None` when `t0` lies on a step. Within it the
+    /// square current keeps the value of the step it lies in; the sine current is evaluated at
+    /// its three stage times (computed once from `t0`, never accumulated).
+    pub fn lead_in(&self, t0: f64) -> Option<Lead> {
+        let s = self.position(t0);
+        let k = s.floor();
+        if s == k {
+            return None;
+        }
+        let step = k as i64 + 1;
+        let t1 = self.time(step);
+        let current = match (self.current.kind, self.f) {
+            (CurrentKind::Sine, Some(f)) => [t0, 0.5 * (t0 + t1), t1]
+                .map(|t| self.current.amplitude * (2.0 * std::f64::consts::PI * f * t).sin()),
+            _ => self.stages(k as i64),
+        };
+        Some(Lead {
+            step,
+            h: t1 - t0,
+            current,
+        })
     }
 }
 
@@ -104,16 +149,16 @@ pub struct Segment {
     pub samples: Range<usize>,
 }
 
-/// Cuts a record whose samples lie at `at` (sorted) into segments of `length` steps starting at
-/// the step before the first sample; the last segment ends on the step after the last sample and
-/// is merged with its predecessor if it would be shorter than half a segment.
-pub fn cut(record: usize, at: &[Place], length: u32) -> Vec<Segment> {
-    let (Some(first), Some(last)) = (at.first(), at.last()) else {
+/// Cuts a record whose samples lie at `at` (sorted) into segments of `length` steps, the first
+/// starting at step `start` with sample `from` (the samples before it are not fitted); the last
+/// segment ends on the step after the last sample and is merged with its predecessor if it
+/// would be shorter than half a segment.
+pub fn cut(record: usize, at: &[Place], from: usize, start: i64, length: u32) -> Vec<Segment> {
+    let Some(last) = at.last() else {
         return vec![];
     };
     let length = length.max(1) as i64;
-    let start = first.step;
-    let end = last.step + 1;
+    let end = (last.step + 1).max(start + 1);
     let mut bounds: Vec<i64> = (0..)
         .map(|j| start + j * length)
         .take_while(|&b| b < end)
@@ -123,7 +168,7 @@ pub fn cut(record: usize, at: &[Place], length: u32) -> Vec<Segment> {
     }
     bounds.push(end);
     let mut out = Vec::with_capacity(bounds.len() - 1);
-    let mut i = 0;
+    let mut i = from;
     for (index, w) in bounds.windows(2).enumerate() {
         let from = i;
         while i < at.len() && at[i].step < w[1] {
@@ -158,7 +203,7 @@ mod tests {
         let at = places(&g, &t);
         assert_eq!(at[0].step, 4000);
         assert!((at[0].frac - 0.2).abs() < 1e-9, "{:?}", at[0]);
-        let segs = cut(0, &at, 8000);
+        let segs = cut(0, &at, 0, at[0].step, 8000);
         assert_eq!(segs.len(), 5);
         assert_eq!(segs[0].start, 4000);
         let mut next = 0;
@@ -175,5 +220,11 @@ mod tests {
         assert_eq!(next, t.len());
         // The stages of step k are those of step k mod N.
         assert_eq!(g.stages(-1), c.stage_values(1249, 1250));
+        // The part-step from the first sample (0.2 step past step 4000) to step 4001.
+        let lead = g.lead_in(t[0]).unwrap();
+        assert_eq!(lead.step, 4001);
+        assert!((lead.h - 0.8 * 2.5e-4).abs() < 1e-12);
+        assert!((lead.current[2] - g.stages(4001)[0]).abs() < 1e-12);
+        assert_eq!(g.lead_in(1.0), None);
     }
 }

@@ -17,6 +17,7 @@ pub mod shooting;
 pub mod start;
 
 use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
+use crate::experiment::{Entry, Record};
 use crate::model::{Current, CurrentKind, Key, Params, TorqueModel};
 use identify::{analyse, describe, main_names, reduced, Z95};
 use nalgebra::{DMatrix, DVector};
@@ -50,10 +51,41 @@ pub struct FitRecord {
     pub current: Current,
     /// Its frequency, Hz (sine and square).
     pub f: Option<f64>,
-    /// The state (θ, ω) at the step before the first sample, if known (else fitted).
+    /// The state (θ, ω) at the first sample, if known (else fitted).
     pub initial: Option<[f64; 2]>,
-    /// The encoder's step, rad (the quantisation level of θ).
-    pub quantum: f64,
+    /// The encoder's step, rad, when θ is quantised.
+    pub quantum: Option<f64>,
+    /// The noise level of θ, rad: q/√12 for a quantised record, else its measured noise (the
+    /// unit the residuals are weighed in).
+    pub noise: f64,
+}
+
+impl FitRecord {
+    /// A trajectory record of an experiment as the fit reads it: the entry's name, drive and
+    /// initial state; the encoder step from the record (counts per revolution or the entry's
+    /// `resolution`), else read off the lattice its values lie on; a record on no lattice is
+    /// weighed in its measured noise (local cubic residuals, see [`crate::experiment::smooth`]).
+    pub fn from_entry(entry: &Entry, record: &Record) -> FitRecord {
+        let quantum = record
+            .resolution
+            .or_else(|| crate::experiment::strobe::lattice_step(&record.theta));
+        let noise = match quantum {
+            Some(q) => q / 12f64.sqrt(),
+            None => crate::experiment::strobe::window_for(record.median_interval())
+                .noise(&record.t, &record.theta)
+                .unwrap_or(f64::NAN),
+        };
+        FitRecord {
+            name: entry.name.clone(),
+            t: record.t.clone(),
+            theta: record.theta.clone(),
+            current: entry.drive.current(),
+            f: entry.drive.f,
+            initial: entry.ic,
+            quantum,
+            noise,
+        }
+    }
 }
 
 /// How the fit is done.
@@ -157,7 +189,7 @@ pub struct RecordFit {
     pub segments: usize,
     /// RMS of θ_model − θ, rad.
     pub rms: f64,
-    /// The quantisation level q/√12, rad.
+    /// The noise level the residuals are weighed in (q/√12 for a quantised record), rad.
     pub noise: f64,
     /// The largest continuity defects, (θ rad, ω rad/s).
     pub max_defect: [f64; 2],
@@ -288,10 +320,16 @@ pub fn check(
                 r.current.kind.name()
             ));
         }
-        if !(r.quantum.is_finite() && r.quantum > 0.0) {
+        if let Some(q) = r.quantum.filter(|q| !(q.is_finite() && *q > 0.0)) {
             return bad(format!(
-                "record {} has an encoder step of {} rad: expected a finite value > 0",
-                r.name, r.quantum
+                "record {} has an encoder step of {q} rad: expected a finite value > 0",
+                r.name
+            ));
+        }
+        if !(r.noise.is_finite() && r.noise > 0.0) {
+            return bad(format!(
+                "record {} has a noise level of {} rad: expected a finite value > 0",
+                r.name, r.noise
             ));
         }
     }

@@ -18,11 +18,12 @@
 //! segment's initial θ and ω, then the keys); each segment's rows are folded into its local
 //! normal block at once (nothing of J is stored), the blocks assembled into JᵀJ.
 
-use super::grid::{places, Grid, Place, Segment};
+use super::grid::{places, Grid, Lead, Place, Segment};
 use super::segment::integrate;
 use super::sensitivity::{seeded_coeffs, Value};
 use super::{FitRecord, FitSettings};
-use crate::integrate::Dual;
+use crate::integrate::{rk4_step, Dual, Real};
+use crate::model::field::Forced;
 use crate::model::{Coeffs, Key, Params, TorqueLaw, TorqueModel};
 use crate::with_torque_law;
 use nalgebra::{DMatrix, DVector};
@@ -44,6 +45,8 @@ pub struct Shooting<'a> {
     pub grids: Vec<Grid>,
     /// Each record's sample places.
     pub places: Vec<Vec<Place>>,
+    /// Each record's part-step from its given first state to the clock, if any.
+    pub leads: Vec<Option<Lead>>,
     /// All segments, record by record.
     pub segments: Vec<Segment>,
     /// Where each segment's θ is in z (ω follows), `None` when fixed.
@@ -100,9 +103,15 @@ impl<'a> Shooting<'a> {
             .map(|(r, g)| places(g, &r.t))
             .collect();
         let mut segments = vec![];
+        let mut leads = vec![];
         for (i, (at, g)) in places.iter().zip(&grids).enumerate() {
             let length = (settings.segment_seconds / g.h()).round().max(1.0) as u32;
-            segments.extend(super::grid::cut(i, at, length));
+            // A given state at the first sample reaches the clock by a part-step.
+            let lead = records[i].initial.and_then(|_| g.lead_in(records[i].t[0]));
+            let start = lead.map_or(at[0].step, |l| l.step);
+            let from = at.partition_point(|p| p.step < start);
+            segments.extend(super::grid::cut(i, at, from, start, length));
+            leads.push(lead);
         }
         let mut next = keys.len();
         let state_at = segments
@@ -128,6 +137,7 @@ impl<'a> Shooting<'a> {
             records,
             grids,
             places,
+            leads,
             segments,
             state_at,
             weight: settings.continuity_weight,
@@ -155,7 +165,32 @@ impl<'a> Shooting<'a> {
         Some(p)
     }
 
-    /// Segment `s`'s initial state at `z`.
+    /// Segment `s`'s initial state in precision `R` at `z` with constants `co`: its unknowns
+    /// (`var(value, direction)` makes θ direction 0 and ω direction 1), or for a record whose
+    /// first state is given, that state carried by the part-step to the segment's first step.
+    fn initial<R: Real, L: TorqueLaw>(
+        &self,
+        co: &Coeffs<R>,
+        z: &[f64],
+        s: usize,
+        var: impl Fn(f64, usize) -> R,
+    ) -> [R; 2] {
+        let x = self.state(z, s);
+        if self.state_at[s].is_some() {
+            return [var(x[0], 0), var(x[1], 1)];
+        }
+        let x = x.map(R::from_f64);
+        match self.leads[self.segments[s].record] {
+            Some(lead) => {
+                let field = Forced::<R, L>::new(co, lead.current.map(R::from_f64));
+                rk4_step(&x, R::from_f64(lead.h), &field)
+            }
+            None => x,
+        }
+    }
+
+    /// Segment `s`'s initial state at `z` (for a given first state: as given, at the first
+    /// sample).
     pub fn state(&self, z: &[f64], s: usize) -> [f64; 2] {
         match self.state_at[s] {
             Some(i) => [z[i], z[i + 1]],
@@ -178,9 +213,9 @@ impl<'a> Shooting<'a> {
         z
     }
 
-    /// The noise unit of record `r`, rad: q/√12.
+    /// The noise unit of record `r`, rad (q/√12 for a quantised record).
     pub fn noise(&self, r: usize) -> f64 {
-        self.records[r].quantum / 12f64.sqrt()
+        self.records[r].noise
     }
 
     /// Whether segment `s` is followed by another of its record.
@@ -208,7 +243,8 @@ impl<'a> Shooting<'a> {
                 let first = seg.samples.start;
                 let end = with_torque_law!(self.model, L => integrate::<f64, L>(
                     &co, &self.grids[seg.record], seg, &self.places[seg.record],
-                    self.state(z, s), |v| v, |i, v| theta[i - first] = v,
+                    self.initial::<f64, L>(&co, z, s, |v, _| v), |v| v,
+                    |i, v| theta[i - first] = v,
                 ))?;
                 Some((theta, end))
             })
@@ -238,7 +274,7 @@ impl<'a> Shooting<'a> {
                 let seg = &self.segments[s];
                 with_torque_law!(self.model, L => integrate::<f64, L>(
                     &co, &self.grids[seg.record], seg, &self.places[seg.record],
-                    self.state(z, s), |v| v, |_, _| {},
+                    self.initial::<f64, L>(&co, z, s, |v, _| v), |v| v, |_, _| {},
                 ))
                 .is_none()
             })
@@ -256,14 +292,17 @@ impl<'a> Shooting<'a> {
         let seg = &self.segments[s];
         let rec = &self.records[seg.record];
         let inv = 1.0 / self.noise(seg.record);
-        let x = self.state(z, s);
-        let x0 = [Dual::variable(x[0], 0), Dual::variable(x[1], 1)];
+        let x0 = self.initial::<Dual<D>, L>(co, z, s, Dual::variable);
         let m = 2 + self.keys.len();
         let mut a = vec![0.0; m * m];
         let mut b = vec![0.0; m];
-        let harmonics = harmonics.unwrap_or(0);
+        let harmonics = if rec.quantum.is_some() {
+            harmonics.unwrap_or(0)
+        } else {
+            0
+        };
         let mut waves = vec![0.0; harmonics * 2 * m];
-        let phase = 2.0 * std::f64::consts::PI / rec.quantum;
+        let phase = 2.0 * std::f64::consts::PI / rec.quantum.unwrap_or(1.0);
         let mut cost = 0.0;
         let end = integrate::<Dual<D>, L>(
             co,
@@ -380,6 +419,11 @@ impl<'a> Shooting<'a> {
                         }
                     }
                 }
+            }
+            if self.records[r].quantum.is_none() {
+                // Not quantised: the noise as independent.
+                out += data * (1.0 + excess.max(0.0));
+                continue;
             }
             for (k, pair) in waves.chunks(2).enumerate() {
                 let c = 12.0 / (2.0 * std::f64::consts::PI.powi(2) * ((k + 1) * (k + 1)) as f64);
