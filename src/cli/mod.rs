@@ -11,6 +11,7 @@ pub mod curves;
 pub mod devices;
 pub mod explain;
 pub mod explore;
+pub mod fit;
 pub mod hb;
 pub mod map;
 pub mod merge;
@@ -57,6 +58,8 @@ enum Command {
     Classify(classify::ClassifyCmd),
     /// Each record of an experiment beside the models' simulations of its drive (Figs 22-25), with discrepancies: compare.json, compare.csv, compare-NAME.png.
     Compare(compare::CompareCmd),
+    /// The rig's parameters identified from an experiment's records with their uncertainty (least squares over multiple shooting): params.toml, fit.json, fit.csv, fit.png, meta.json.
+    Fit(fit::FitCmd),
     /// A periodic orbit by Newton–shooting on the stroboscopic map, with its Floquet multipliers and
     /// stability: orbit.json, phase.png.
     Orbit(orbit::OrbitCmd),
@@ -114,6 +117,7 @@ impl Cli {
             Command::Simulate(c) => c.run(),
             Command::Classify(c) => c.run(),
             Command::Compare(c) => c.run(),
+            Command::Fit(c) => c.run(),
             Command::Orbit(c) => c.run(),
             Command::Continue(c) => c.run(),
             Command::Curves(c) => c.run(),

@@ -158,6 +158,29 @@ pub fn point_range(s: &str) -> Result<PointRange, String> {
     Ok(PointRange { min, max, n })
 }
 
+/// A list of parameter keys `beta,Mc,sigma` (the parameter file's names, any case), each once.
+pub fn keys(s: &str) -> Result<Vec<crate::model::Key>, String> {
+    use crate::model::Key;
+    let mut out: Vec<Key> = vec![];
+    for part in s.split(',') {
+        let k = Key::from_name(part).ok_or_else(|| {
+            format!(
+                "'{}' is not a parameter key: expected some of {}",
+                crate::io::text::truncate(part.trim(), 40),
+                Key::ALL.map(Key::name).join(", ")
+            )
+        })?;
+        if out.contains(&k) {
+            return Err(format!(
+                "'{s}' names {} twice: expected each key once",
+                k.name()
+            ));
+        }
+        out.push(k);
+    }
+    Ok(out)
+}
+
 /// Refuses a range whose ends or span MAX − MIN are too large to compute with (their padded
 /// figure axes would overflow).
 fn span(min: f64, max: f64, s: &str) -> Result<(), String> {
@@ -190,5 +213,8 @@ mod tests {
         let r = point_range("-1:2:301").unwrap().points();
         assert_eq!((r.len(), r[0], r[300], r[100]), (301, -1.0, 2.0, 0.0));
         assert!(point_range("0:1:1").is_err());
+        assert_eq!(keys("beta, mc").unwrap().len(), 2);
+        assert!(keys("beta,gain").unwrap_err().contains("'gain'"));
+        assert!(keys("beta,beta").unwrap_err().contains("twice"));
     }
 }

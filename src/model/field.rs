@@ -5,8 +5,8 @@
 //! branch on the model.
 
 use super::friction::stribeck;
-pub use super::laws::{Charges, Fitted, TorqueLaw};
 use super::keys::Values;
+pub use super::laws::{Charges, Fitted, TorqueLaw};
 use super::laws::{TorqueModel, LAW_CONSTANTS};
 use super::params::Params;
 use crate::integrate::{exp_decay, Field, Real, Stage};

@@ -220,7 +220,12 @@ impl<R: Real> Values<R> {
             laws: p
                 .laws
                 .iter()
-                .map(|(law, t)| (law.clone(), t.iter().map(|(k, v)| (k.clone(), r(*v))).collect()))
+                .map(|(law, t)| {
+                    (
+                        law.clone(),
+                        t.iter().map(|(k, v)| (k.clone(), r(*v))).collect(),
+                    )
+                })
                 .collect(),
         }
     }

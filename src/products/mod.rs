@@ -8,6 +8,7 @@ pub mod basins;
 pub mod classify;
 pub mod compare;
 pub mod driver;
+pub mod fit;
 pub mod hb;
 pub mod map;
 pub mod multistability;

@@ -83,13 +83,10 @@ pub fn analyse(s: &DMatrix<f64>, u: &[f64], sigma2: f64) -> Identifiability {
         let error = if sv > 0.0 { sigma / sv } else { f64::INFINITY };
         if relative < RELATIVE_THRESHOLD || error > MAX_RELATIVE_ERROR {
             let mut v: Vec<f64> = eig.eigenvectors.column(i).iter().copied().collect();
-            let big = v.iter().copied().fold(0.0, |m: f64, x| {
-                if x.abs() > m.abs() {
-                    x
-                } else {
-                    m
-                }
-            });
+            let big = v
+                .iter()
+                .copied()
+                .fold(0.0, |m: f64, x| if x.abs() > m.abs() { x } else { m });
             if big < 0.0 {
                 v.iter_mut().for_each(|x| *x = -*x);
             }

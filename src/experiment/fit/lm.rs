@@ -113,7 +113,14 @@ pub fn minimise(
     let mut evaluations = 1;
     for iteration in 1..=settings.max_iterations {
         if gradient_cosine(&at) <= settings.gradient {
-            return Some(done(z, at, iteration - 1, evaluations, Stop::Gradient, history));
+            return Some(done(
+                z,
+                at,
+                iteration - 1,
+                evaluations,
+                Stop::Gradient,
+                history,
+            ));
         }
         for i in 0..n {
             scale[i] = scale[i].max(at.jtj[(i, i)]).max(1e-14 * max_diag);
@@ -165,7 +172,14 @@ pub fn minimise(
             }
         }
         if !proceed(iteration, at.cost) {
-            return Some(done(z, at, iteration, evaluations, Stop::Interrupted, history));
+            return Some(done(
+                z,
+                at,
+                iteration,
+                evaluations,
+                Stop::Interrupted,
+                history,
+            ));
         }
     }
     let it = settings.max_iterations;
@@ -235,7 +249,11 @@ mod tests {
         )
         .unwrap();
         assert!(out.stop.converged(), "{:?}", out.stop);
-        assert!((out.z[0] - 1.0).abs() < 1e-8 && (out.z[1] - 1.0).abs() < 1e-8, "{}", out.z);
+        assert!(
+            (out.z[0] - 1.0).abs() < 1e-8 && (out.z[1] - 1.0).abs() < 1e-8,
+            "{}",
+            out.z
+        );
         assert!(out.history.windows(2).all(|w| w[1] <= w[0]));
         let stopped = minimise(
             &Rosenbrock,

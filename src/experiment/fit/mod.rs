@@ -16,8 +16,8 @@ pub mod sensitivity;
 pub mod shooting;
 pub mod start;
 
-use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 use crate::experiment::{Entry, Record};
+use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
 use crate::model::{Current, CurrentKind, Key, Params, TorqueModel};
 use identify::{analyse, describe, main_names, reduced, Z95};
 use nalgebra::{DMatrix, DVector};
@@ -384,7 +384,11 @@ pub fn thin_rests(r: &FitRecord, rest_seconds: f64) -> FitRecord {
         i = j + 1;
     }
     let pick = |v: &[f64]| -> Vec<f64> {
-        v.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+        v.iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(x, _)| *x)
+            .collect()
     };
     FitRecord {
         t: pick(&r.t),
@@ -452,8 +456,10 @@ pub fn fit(
         for &w in &stages {
             problem.weight = w;
             let lin = Linearised(&problem);
-            let o = lm::minimise(&lin, z0.clone(), &settings.lm, |i, c| proceed(iterations + i, c))
-                .ok_or_else(|| diverged(&problem, &z0))?;
+            let o = lm::minimise(&lin, z0.clone(), &settings.lm, |i, c| {
+                proceed(iterations + i, c)
+            })
+            .ok_or_else(|| diverged(&problem, &z0))?;
             iterations += o.iterations;
             evaluations += o.evaluations;
             steps += problem.steps() * o.evaluations as u64;
@@ -467,7 +473,9 @@ pub fn fit(
         let out = out.expect("at least one stage");
         let z = out.z.as_slice();
         let fitted = problem.params(z).expect("accepted points are valid sets");
-        let prediction = problem.predict(z).ok_or_else(|| diverged(&problem, &out.z))?;
+        let prediction = problem
+            .predict(z)
+            .ok_or_else(|| diverged(&problem, &out.z))?;
         let (data_cost, n_data) = data_cost(&problem, &prediction);
         let dof = (n_data as f64 - problem.unknowns() as f64
             + 2.0 * (problem.segments.len() - records.len()) as f64)
@@ -500,7 +508,11 @@ pub fn fit(
                 next.set(k, set.get(k).expect("checked")).expect("checked");
             }
             reached = next;
-            states = Some((0..problem.segments.len()).map(|s| problem.state(z, s)).collect());
+            states = Some(
+                (0..problem.segments.len())
+                    .map(|s| problem.state(z, s))
+                    .collect(),
+            );
             active.retain(|k| !held.contains(k));
             if active.is_empty() {
                 return Err(unidentified_error(&undetermined[0]));

@@ -72,7 +72,12 @@ pub fn trajectory_with_sensitivities<const D: usize>(
     t: &[f64],
 ) -> Option<(Vec<f64>, Vec<[f64; D]>, [f64; 2], [[f64; D]; 2])> {
     assert_eq!(D, 2 + keys.len(), "D is 2 + the number of keys");
-    let grid = Grid::new(current, f, dt_max, crate::integrate::clock::DEFAULT_MIN_STEPS);
+    let grid = Grid::new(
+        current,
+        f,
+        dt_max,
+        crate::integrate::clock::DEFAULT_MIN_STEPS,
+    );
     let at = places(&grid, t);
     let seg = Segment {
         record: 0,
@@ -106,7 +111,12 @@ pub fn trajectory(
     x0: [f64; 2],
     t: &[f64],
 ) -> Option<(Vec<f64>, [f64; 2])> {
-    let grid = Grid::new(current, f, dt_max, crate::integrate::clock::DEFAULT_MIN_STEPS);
+    let grid = Grid::new(
+        current,
+        f,
+        dt_max,
+        crate::integrate::clock::DEFAULT_MIN_STEPS,
+    );
     let at = places(&grid, t);
     let seg = Segment {
         record: 0,

@@ -392,7 +392,12 @@ impl<'a> Shooting<'a> {
     /// Σ_k 12 c_k (C_k C_kᵀ + S_k S_kᵀ), C_k + i S_k = Σ_i g_i e^{ikφ_i}, φ_i = 2πθ_i/q, with the
     /// diagonal (i = j) terms made exact. Assuming independent errors instead (σ² (JᵀJ)⁻¹)
     /// understates the parameters' spread about twofold on quantised decays.
-    pub fn score_covariance(&self, z: &[f64], harmonics: usize, excess: f64) -> Option<DMatrix<f64>> {
+    pub fn score_covariance(
+        &self,
+        z: &[f64],
+        harmonics: usize,
+        excess: f64,
+    ) -> Option<DMatrix<f64>> {
         let locals = self.all_locals(z, Some(harmonics))?;
         let n = self.unknowns();
         let m = 2 + self.keys.len();
@@ -408,7 +413,9 @@ impl<'a> Shooting<'a> {
                     continue;
                 }
                 for p in 0..m {
-                    let Some(gp) = self.global(s, p) else { continue };
+                    let Some(gp) = self.global(s, p) else {
+                        continue;
+                    };
                     for k in 0..harmonics {
                         waves[2 * k][gp] += loc.waves[k * 2 * m + p];
                         waves[2 * k + 1][gp] += loc.waves[k * 2 * m + m + p];

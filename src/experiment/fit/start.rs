@@ -65,7 +65,13 @@ pub fn states(problem: &Shooting<'_>) -> Vec<[f64; 2]> {
                         out[b], |v| v, |_, _| {},
                     ))
                 })
-                .unwrap_or([problem.records[seg.record].theta[seg.samples.start.min(problem.records[seg.record].theta.len() - 1)], 0.0])
+                .unwrap_or([
+                    problem.records[seg.record].theta[seg
+                        .samples
+                        .start
+                        .min(problem.records[seg.record].theta.len() - 1)],
+                    0.0,
+                ])
         });
         out.push(x);
     }
@@ -73,7 +79,12 @@ pub fn states(problem: &Shooting<'_>) -> Vec<[f64; 2]> {
 }
 
 /// Stage 2 for segment `s` from `x`.
-fn grow<L: TorqueLaw>(problem: &Shooting<'_>, co: &Coeffs<Dual<2>>, s: usize, mut x: [f64; 2]) -> [f64; 2] {
+fn grow<L: TorqueLaw>(
+    problem: &Shooting<'_>,
+    co: &Coeffs<Dual<2>>,
+    s: usize,
+    mut x: [f64; 2],
+) -> [f64; 2] {
     let seg = &problem.segments[s];
     let h = problem.grids[seg.record].h();
     let at = &problem.places[seg.record];
@@ -81,8 +92,7 @@ fn grow<L: TorqueLaw>(problem: &Shooting<'_>, co: &Coeffs<Dual<2>>, s: usize, mu
     loop {
         let steps = ((window / h).round() as u32).min(seg.steps);
         let end = seg.start + steps as i64;
-        let last = seg.samples.start
-            + at[seg.samples.clone()].partition_point(|p| p.step < end);
+        let last = seg.samples.start + at[seg.samples.clone()].partition_point(|p| p.step < end);
         let part = Segment {
             steps,
             samples: seg.samples.start..last,
@@ -99,7 +109,9 @@ fn grow<L: TorqueLaw>(problem: &Shooting<'_>, co: &Coeffs<Dual<2>>, s: usize, mu
                 max_iterations: 20,
                 ..lm::Settings::default()
             };
-            if let Some(out) = lm::minimise(&fit, DVector::from_vec(x.to_vec()), &settings, |_, _| true) {
+            if let Some(out) =
+                lm::minimise(&fit, DVector::from_vec(x.to_vec()), &settings, |_, _| true)
+            {
                 x = [out.z[0], out.z[1]];
             }
         }
@@ -196,7 +208,10 @@ mod tests {
         let th: Vec<f64> = t.iter().map(|x| 0.3 - 2.0 * x + 5.0 * x * x * x).collect();
         for t0 in [0.0, 0.1, 0.3985] {
             let [a, b] = local_cubic(&t, &th, t0).unwrap();
-            assert!((a - (0.3 - 2.0 * t0 + 5.0 * t0.powi(3))).abs() < 1e-10, "{t0}");
+            assert!(
+                (a - (0.3 - 2.0 * t0 + 5.0 * t0.powi(3))).abs() < 1e-10,
+                "{t0}"
+            );
             assert!((b - (-2.0 + 15.0 * t0 * t0)).abs() < 1e-8, "{t0}");
         }
     }

@@ -34,6 +34,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub use outputs::model_color;
 pub use records::{AmplitudeComparison, ModelAmplitude, ModelRun, TrajectoryComparison};
 
 /// Default simulated time before the compared window, s (periodic orbits here settle to 1e-4
