@@ -93,4 +93,3 @@ fn main() {
     }
     println!("  correlation {:.3}", result.correlation);
 }
-
