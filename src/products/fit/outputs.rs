@@ -185,7 +185,7 @@ fn figure(path: &Path, report: &FitReport, records: &[FitRecord]) -> Result<(), 
             .collect();
         let model: Vec<(f64, f64)> = rec.t.iter().copied().zip(f.model.iter().copied()).collect();
         let mut left = XyFigure::new(
-            format!("{}: {what} and fitted θ", f.name),
+            format!("{} ({what})", f.name),
             "t (s)",
             "θ (rad)",
         )
