@@ -330,8 +330,9 @@ fn a_decay_identifies_damping_and_friction_and_refuses_sigma() {
     );
 }
 
-/// The product's guarantees without the CLI: another product's folder is refused, and so is a
-/// fit over the step limit, before anything is written.
+/// The product's guarantees without the CLI: another product's folder is refused, and so are a
+/// fit over the step limit, an experiment without trajectory records and segments too many for
+/// the normal matrix, before anything is written.
 #[test]
 fn fit_refuses_another_products_folder_and_a_cost_over_the_limit() {
     let dir = tempfile::tempdir().unwrap();
@@ -368,4 +369,12 @@ fn fit_refuses_another_products_folder_and_a_cost_over_the_limit() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("no trajectory record"), "{e}");
+    let mut tiny = spec.clone();
+    tiny.settings.segment_seconds = 1e-4;
+    let e = run(&tiny, &Dest::new(&out), &Counter::default()).unwrap_err();
+    assert!(e.to_string().contains("segments of 0.0001 s"), "{e}");
+    assert!(
+        !out.exists(),
+        "nothing is written before the spec is checked"
+    );
 }

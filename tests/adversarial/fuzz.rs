@@ -139,6 +139,16 @@ fn bases() -> Vec<(
             ],
             vec![experiment],
         ),
+        (
+            "fit",
+            vec![
+                ("fit", "beta"),
+                ("records", "square-1.3Hz-300mA"),
+                ("seconds", "2"),
+                ("quiet", ""),
+            ],
+            vec![experiment],
+        ),
     ]
 }
 

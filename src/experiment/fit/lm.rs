@@ -141,7 +141,7 @@ pub fn minimise(
             };
             let step = -chol.solve(&at.jtr);
             let predicted = 0.5 * step.dot(&(scale.component_mul(&step) * lambda - &at.jtr));
-            if !(predicted > 1e-15 * at.cost) {
+            if predicted.is_nan() || predicted <= 1e-15 * at.cost {
                 return Some(done(z, at, iteration, evaluations, Stop::Damping, history));
             }
             let trial_z = &z + &step;

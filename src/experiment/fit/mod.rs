@@ -8,6 +8,7 @@
 //! combination the records cannot determine at the start (a decay record asked for σ), and
 //! drops one that turns out undetermined at the optimum, fitting the rest again without it.
 
+mod check;
 pub mod grid;
 pub mod identify;
 pub mod lm;
@@ -18,7 +19,8 @@ pub mod start;
 
 use crate::experiment::{Entry, Record};
 use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
-use crate::model::{Current, CurrentKind, Key, Params, TorqueModel};
+use crate::model::{Current, Key, Params, TorqueModel};
+pub use check::{check, MAX_SEGMENTS, MAX_STEPS_PER_PERIOD, MAX_WEIGHT};
 use identify::{analyse, describe, main_names, reduced, Z95};
 use nalgebra::{DMatrix, DVector};
 use shooting::Shooting;
@@ -237,128 +239,6 @@ pub fn start_set(start: &Params, keys: &[Key]) -> Params {
     } else {
         start.clone()
     }
-}
-
-/// Refuses what cannot be fitted: no key, a repeated key, a key the set or the model does not
-/// use, a start value of zero, no record, a record too short or without the frequency its current
-/// needs, bad settings.
-pub fn check(
-    start: &Params,
-    model: TorqueModel,
-    keys: &[Key],
-    records: &[FitRecord],
-    settings: &FitSettings,
-) -> Result<(), FitError> {
-    let bad = |m: String| Err(FitError::Invalid(m));
-    if keys.is_empty() {
-        return bad("no parameter to fit: expected --fit with one or more keys".into());
-    }
-    for (i, k) in keys.iter().enumerate() {
-        if keys[..i].contains(k) {
-            return bad(format!(
-                "parameter {} is asked twice: expected each once",
-                k.name()
-            ));
-        }
-    }
-    let physical: Vec<&str> = keys
-        .iter()
-        .filter(|k| k.is_physical_charge())
-        .map(|k| k.name())
-        .collect();
-    let direct: Vec<&str> = keys
-        .iter()
-        .filter(|k| k.is_direct_charge())
-        .map(|k| k.name())
-        .collect();
-    if !physical.is_empty() && !direct.is_empty() {
-        return bad(format!(
-            "parameters {} and {} are the charges constants given two ways: expected either k, Q, r, l or sigma, epsilon",
-            physical.join(", "),
-            direct.join(", ")
-        ));
-    }
-    let set = start_set(start, keys);
-    for &k in keys {
-        if set.get(k).is_none() {
-            return bad(format!(
-                "parameter {} is not in the start set (it gives sigma and epsilon directly): expected sigma or epsilon",
-                k.name()
-            ));
-        }
-        if !sensitivity::used_by(&set, model, k) {
-            return bad(format!(
-                "parameter {} does not enter model {}: expected a key the model uses",
-                k.name(),
-                model.name()
-            ));
-        }
-        if set.get(k) == Some(0.0) {
-            return bad(format!(
-                "parameter {} starts at 0: expected a non-zero start value (the fit changes it relative to the start)",
-                k.name()
-            ));
-        }
-    }
-    if records.is_empty() {
-        return bad("no record to fit: expected at least one [[record]]".into());
-    }
-    for r in records {
-        if r.t.len() < MIN_SAMPLES || r.t.len() != r.theta.len() {
-            return bad(format!(
-                "record {} has {} samples: expected at least {MIN_SAMPLES} (t and theta alike)",
-                r.name,
-                r.t.len().min(r.theta.len())
-            ));
-        }
-        if matches!(r.current.kind, CurrentKind::Sine | CurrentKind::Square)
-            && !r.f.is_some_and(|f| f.is_finite() && f > 0.0)
-        {
-            return bad(format!(
-                "record {} has current {} without a frequency: expected f > 0 Hz",
-                r.name,
-                r.current.kind.name()
-            ));
-        }
-        if let Some(q) = r.quantum.filter(|q| !(q.is_finite() && *q > 0.0)) {
-            return bad(format!(
-                "record {} has an encoder step of {q} rad: expected a finite value > 0",
-                r.name
-            ));
-        }
-        if !(r.noise.is_finite() && r.noise > 0.0) {
-            return bad(format!(
-                "record {} has a noise level of {} rad: expected a finite value > 0",
-                r.name, r.noise
-            ));
-        }
-    }
-    let s = settings;
-    if !(s.segment_seconds.is_finite() && s.segment_seconds > 0.0) {
-        return bad(format!(
-            "segment length {} s is invalid: expected a finite value > 0",
-            s.segment_seconds
-        ));
-    }
-    if !(s.continuity_weight.is_finite() && s.continuity_weight > 0.0) {
-        return bad(format!(
-            "continuity weight {} is invalid: expected a finite value > 0",
-            s.continuity_weight
-        ));
-    }
-    if !(s.rest_seconds.is_finite() && s.rest_seconds > 0.0) {
-        return bad(format!(
-            "rest length {} s is invalid: expected a finite value > 0",
-            s.rest_seconds
-        ));
-    }
-    if !(s.dt_max.is_finite() && s.dt_max > 0.0) {
-        return bad(format!(
-            "dt_max {} s is invalid: expected a finite value > 0",
-            s.dt_max
-        ));
-    }
-    Ok(())
 }
 
 /// The record with every run of one reading longer than `rest_seconds` reduced to its first and

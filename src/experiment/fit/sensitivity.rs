@@ -61,6 +61,7 @@ pub fn used_by(p: &Params, model: TorqueModel, key: Key) -> bool {
 /// ∂θ(t_i)/∂key for each of `keys` (per unit of the key), and `d end` the same for the end state.
 /// `D` must be `2 + keys.len()`; `None` when the state diverges or `p` lacks a key.
 #[allow(clippy::type_complexity)]
+#[allow(clippy::too_many_arguments)]
 pub fn trajectory_with_sensitivities<const D: usize>(
     p: &Params,
     model: TorqueModel,

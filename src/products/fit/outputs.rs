@@ -184,18 +184,14 @@ fn figure(path: &Path, report: &FitReport, records: &[FitRecord]) -> Result<(), 
             .zip(rec.theta.iter().copied())
             .collect();
         let model: Vec<(f64, f64)> = rec.t.iter().copied().zip(f.model.iter().copied()).collect();
-        let mut left = XyFigure::new(
-            format!("{} ({what})", f.name),
-            "t (s)",
-            "θ (rad)",
-        )
-        .with(measured, Mark::Dots(1), MEASURED, Some(what))
-        .with(
-            model,
-            Mark::Line(1),
-            color,
-            Some(&format!("fitted model {}", report.model.name())),
-        );
+        let mut left = XyFigure::new(format!("{} ({what})", f.name), "t (s)", "θ (rad)")
+            .with(measured, Mark::Dots(1), MEASURED, Some(what))
+            .with(
+                model,
+                Mark::Line(1),
+                color,
+                Some(&format!("fitted model {}", report.model.name())),
+            );
         left.size = PANEL;
         let residual: Vec<(f64, f64)> = rec
             .t
