@@ -4,12 +4,14 @@
 //! an [`AmplitudeRecord`] is a measured up-sweep θm(I_m) at one frequency; an [`Experiment`]
 //! (TOML) lists records with the [`Drive`] each was measured under, the model and the parameter
 //! set to start from. Every refusal is an [`InputError`]: one line naming the file and the line.
+//! [`fit`] identifies a rig's parameters from the records.
 //!
 //! Layer 4: imports integrate, model, classify, job and io; nothing above.
 
 pub mod classify;
 pub mod error;
 pub mod file;
+pub mod fit;
 pub mod portrait;
 pub mod record;
 pub mod smooth;

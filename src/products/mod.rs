@@ -13,6 +13,7 @@ pub mod classify;
 pub mod compare;
 pub mod driver;
 pub mod estimate;
+pub mod fit;
 pub mod hb;
 pub mod map;
 pub mod multistability;
