@@ -12,7 +12,7 @@ use magpend::model::{Current, CurrentKind, Params, TorqueModel};
 use magpend::orbit::cells::{floquet_arrays, refine_cells, CellFloquet};
 use magpend::orbit::shooting::settle;
 use magpend::orbit::{
-    continue_orbit, shoot, BranchSettings, Direction, NewtonSettings, Parameter, Strobe,
+    continue_orbit, shoot, ContinuationSettings, Direction, NewtonSettings, Parameter, Strobe,
 };
 use magpend::products::map::MapSpec;
 use std::collections::BTreeMap;
@@ -57,9 +57,9 @@ fn main() {
     // 2. A 500-point continuation (the one-sided period-1 orbit at 3.2 Hz, from 0.8 A down through
     // its period doublings and fold, then along its unstable part).
     let o = shoot(&map(3.2, 0.8), [0.49103322611, -6.1563175196], 1, &s).unwrap();
-    let settings = BranchSettings {
+    let settings = ContinuationSettings {
         max_points: 500,
-        ..BranchSettings::default()
+        ..ContinuationSettings::default()
     };
     let t = Instant::now();
     let b = continue_orbit(&o, Parameter::Im, (0.0, 2.0), Direction::Down, &settings).unwrap();

@@ -75,6 +75,14 @@ pub enum Event<'a> {
     /// Every tile of the run is done (computed or found); what follows writes the outputs, and
     /// the stop request is no longer asked.
     TilesFinished,
+    /// The number of units of progress of the run is known (e.g. the seeds of a `curves` run,
+    /// once its source is read): the `done` calls that follow count towards `total` `what`.
+    Units {
+        /// Units the run will report.
+        total: u64,
+        /// What a unit is (`seeds`, `cell pairs`).
+        what: &'a str,
+    },
     /// A stage of a long computation finished (e.g. a bifurcation curve traced): one line.
     Note {
         /// The line.

@@ -6,13 +6,14 @@
 use magpend::integrate::StepsPerPeriod;
 use magpend::model::{Current, CurrentKind, Params, TorqueModel};
 use magpend::observe::Counter;
-use magpend::orbit::curve::command::{run_curves, CurvesRequest, CurvesStart};
-use magpend::orbit::curve::inputs::{BifurcationEntry, BifurcationsFile};
-use magpend::orbit::curve::{crossings, trace, Curve, CurveSettings, ParamBox, Seed};
-use magpend::orbit::{
-    continue_orbit, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction, NewtonSettings,
-    Parameter, Strobe,
+use magpend::orbit::curve::{
+    crossings, trace, BifurcationEntry, BifurcationsFile, Curve, ParamBox, Seed,
 };
+use magpend::orbit::{
+    continue_orbit, shoot, Bifurcation, BifurcationKind, ContinuationSettings, Direction,
+    NewtonSettings, Parameter, Strobe,
+};
+use magpend::products::curves::{run_curves, CurvesRequest, CurvesStart};
 
 /// The one-sided period-1 orbit of charges/sine at 3.2 Hz, 0.8 A (tests/orbit.rs).
 const ONE_SIDED: [f64; 2] = [0.49103322611, -6.1563175196];
@@ -36,10 +37,10 @@ const BOX: ParamBox = ParamBox {
     im: (0.2, 0.5),
 };
 
-fn settings() -> CurveSettings {
-    CurveSettings {
+fn settings() -> ContinuationSettings {
+    ContinuationSettings {
         max_points: 40,
-        ..CurveSettings::default()
+        ..ContinuationSettings::curves()
     }
 }
 
@@ -52,7 +53,7 @@ fn bifurcations(
     range: (f64, f64),
     n: StepsPerPeriod,
 ) -> Vec<Bifurcation> {
-    let s = BranchSettings::default();
+    let s = ContinuationSettings::default();
     let at = shoot(&map(3.2, 0.8, n), guess, 1, &s.newton).unwrap();
     // Walk the orbit down to 0.3 A at 3.2 Hz (between its two doublings), the start of both runs.
     let down = continue_orbit(&at, Parameter::Im, (0.3, 0.8), Direction::Down, &s).unwrap();
@@ -291,8 +292,8 @@ fn issue13_seeds_on_one_curve_are_merged() {
         model: TorqueModel::Charges,
         current: CurrentKind::Sine,
         duty: 0.5,
-        dt_max: Some(2.5e-4),
-        min_steps: Some(200),
+        dt_max: 2.5e-4,
+        min_steps: 200,
         entries: vec![
             entry(0, a, Parameter::Im, x),
             entry(1, b, Parameter::F, b.points[0]),
@@ -320,4 +321,151 @@ fn issue13_seeds_on_one_curve_are_merged() {
             .collect::<Vec<_>>(),
         [(true, false), (false, false), (false, true)]
     );
+}
+
+/// Writes a `bifurcations.json` of one period doubling (the one-sided orbit's at 3.2 Hz) into
+/// `dir`, with `edit` applied to its JSON.
+fn bifurcations_json(
+    dir: &std::path::Path,
+    edit: impl Fn(&mut serde_json::Value),
+) -> std::path::PathBuf {
+    use magpend::products::continuation::{ContinueSettings, FixedValue, STEPS_RULE};
+    let settings = ContinueSettings {
+        model: TorqueModel::Charges,
+        current: CurrentKind::Sine,
+        duty: 0.5,
+        axis: Parameter::Im,
+        range: [0.25, 0.5],
+        fixed: FixedValue {
+            name: Parameter::F,
+            value: 3.2,
+        },
+        direction: Direction::Both,
+        switch_pd_up_to: 0,
+        branch_settings: ContinuationSettings::default(),
+        steps_per_period: 1250,
+        dt_at_range_ends_s: [2.5e-4, 2.5e-4],
+        steps_rule: STEPS_RULE.into(),
+        from: "0.1,0".into(),
+        overlay_sweep: None,
+        dt_max_s: 2.5e-4,
+        min_steps: 400,
+    };
+    let mut v = serde_json::json!({
+        "command": "continue",
+        "params": Params::paper(),
+        "settings": settings,
+        "bifurcations": [{
+            "kind": "period-doubling", "period": 1, "axis": "im", "parameter": 0.28354,
+            "fixed": {"name": "f", "value": 3.2, "unit": "Hz"}, "state": ONE_SIDED,
+        }],
+    });
+    edit(&mut v);
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("bifurcations.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    path
+}
+
+/// An observer that asks every run to stop.
+struct StopAtOnce;
+
+impl magpend::observe::Observer for StopAtOnce {
+    fn done(&self, _: u64, _: u64) {}
+
+    fn stop_requested(&self) -> bool {
+        true
+    }
+}
+
+/// `curves`' library call keeps the folder rules and the cost limit without the CLI: another
+/// product's folder is refused; a curve over the step limit, a box or a file's step rule beyond
+/// the step counter, and a largest step below the smallest are refused before the folder is
+/// created; a stop asked before the first seed leaves nothing.
+#[test]
+fn curves_product_refuses_other_folders_and_costs_over_the_limit() {
+    use magpend::products::curves::{run, CurvesFrom, CurvesSpec};
+    use magpend::products::driver::{Dest, ProductError};
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = Counter::default();
+    let file = bifurcations_json(&tmp.path().join("c"), |_| {});
+    let spec = CurvesSpec {
+        bx: Some(BOX),
+        ..CurvesSpec::new(CurvesFrom::Bifurcations(file))
+    };
+    let owned = tmp.path().join("orbit");
+    magpend::io::outdir::claim(&owned, "orbit", false)
+        .unwrap()
+        .finish()
+        .unwrap();
+    let e = run(&spec, &Dest::new(&owned), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ProductError::Folder(_)) && e.to_string().contains("holds a 'orbit' output"),
+        "{e}"
+    );
+    let out = tmp.path().join("out");
+    let one = Dest {
+        max_steps: 1,
+        ..Dest::new(&out)
+    };
+    let e = run(&spec, &one, &quiet).unwrap_err();
+    assert!(
+        matches!(&e, ProductError::Invalid(m) if m.contains("a curve needs about")),
+        "{e}"
+    );
+    let tiny_box = CurvesSpec {
+        bx: Some(ParamBox {
+            f: (1e-300, 1.0),
+            im: (0.0, 1.0),
+        }),
+        ..spec.clone()
+    };
+    let e = run(&tiny_box, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ProductError::Cost(_)) && e.to_string().contains("f = 1e-300 Hz"),
+        "{e}"
+    );
+    // The same values read from the file: its step rule, and a point's frequency setting the
+    // default box.
+    for (name, edit, expected) in [
+        (
+            "dt",
+            Box::new(|v: &mut serde_json::Value| v["settings"]["dt_max_s"] = 1e-12.into())
+                as Box<dyn Fn(&mut serde_json::Value)>,
+            "dt_max = 1e-12 s",
+        ),
+        (
+            "min",
+            Box::new(|v: &mut serde_json::Value| v["settings"]["min_steps"] = u32::MAX.into()),
+            "N = 4294967294",
+        ),
+        (
+            "f",
+            Box::new(|v: &mut serde_json::Value| {
+                v["bifurcations"][0]["fixed"]["value"] = 1e-300.into()
+            }),
+            "f = 1e-300 Hz",
+        ),
+    ] {
+        let file = bifurcations_json(&tmp.path().join(name), edit);
+        let spec = CurvesSpec::new(CurvesFrom::Bifurcations(file));
+        let e = run(&spec, &Dest::new(&out), &quiet).unwrap_err();
+        assert!(
+            e.is_input() && e.to_string().contains(expected),
+            "{name}: {e}"
+        );
+    }
+    let stuck = CurvesSpec {
+        settings: ContinuationSettings {
+            ds_max: 1e-9,
+            ..spec.settings
+        },
+        ..spec.clone()
+    };
+    let e = run(&stuck, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(e.to_string().contains("below the smallest step"), "{e}");
+    assert!(!out.exists(), "nothing is written for a refused run");
+    let e = run(&spec, &Dest::new(&out), &StopAtOnce).unwrap_err();
+    assert!(matches!(e, ProductError::Interrupted { .. }), "{e}");
+    assert!(!out.exists());
 }

@@ -307,3 +307,124 @@ fn issue13_curves_bad_input_errors() {
         ));
     assert!(!out.exists(), "nothing written");
 }
+
+/// A `bifurcations.json` of one period doubling (the one-sided orbit's, 3.2 Hz, 0.2835 A) as
+/// `continue` writes it, with `edit` applied; its path.
+fn bifurcations_file(dir: &Path, name: &str, edit: impl Fn(&mut Value)) -> String {
+    let mut v = serde_json::json!({
+        "command": "continue",
+        "params": {"name": "paper-table-1", "J": 6.787e-4, "beta": 2.019e-4, "C": 1.742e-2,
+            "gamma": 5.8e-2, "Mc": 2.223e-4, "Ms": 4.436e-4, "vs": 0.5374, "chi": 5.759,
+            "a": 4.253e-2, "b": 1.818e-2, "charges": {"k": 1425.0, "Q": 40.0, "r": 0.1, "l": 1.2}},
+        "settings": {
+            "axis": "im", "range": [0.25, 0.5], "fixed": {"name": "f", "value": 3.2},
+            "model": "charges", "current": "sine", "duty": 0.5, "direction": "both",
+            "switch_pd_up_to": 0, "steps_per_period": 1250, "dt_at_range_ends_s": [2.5e-4, 2.5e-4],
+            "steps_rule": "N fixed", "from": "0.1,0", "overlay_sweep": null,
+            "dt_max_s": 2.5e-4, "min_steps": 400,
+            "branch_settings": {"ds": 0.005, "ds_min": 1e-7, "ds_max": 0.02, "max_points": 2000,
+                "max_newton": 8, "target_newton": 4, "max_turn": 0.3, "locate_tol": 1e-8,
+                "max_locate": 80,
+                "newton": {"tol": 1e-11, "max_iter": 30, "max_step": 0.5, "same_point": 1e-7}},
+        },
+        "bifurcations": [{"kind": "period-doubling", "period": 1, "axis": "im",
+            "parameter": 0.28354, "fixed": {"name": "f", "value": 3.2, "unit": "Hz"},
+            "state": [0.49103322611, -6.1563175196]}],
+    });
+    edit(&mut v);
+    let path = dir.join(name);
+    std::fs::write(&path, v.to_string()).unwrap();
+    path.display().to_string()
+}
+
+/// `curves` refuses, before anything is written and in one line naming the value: a curve that
+/// could not finish in reasonable time or whose steps per period do not fit the step counter
+/// (from --dt-max, --min-steps, a --box down to 1e-300 Hz, or the same values read from the
+/// bifurcations.json), a largest step below the smallest (which repeated the seed), and a
+/// bifurcations.json that is malformed or not physical (a parameter set with J <= 0, period 0, a
+/// point at f <= 0, a constant current, a missing setting).
+#[test]
+fn curves_refuse_costs_and_malformed_seed_files_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let good = bifurcations_file(dir.path(), "good.json", |_| {});
+    let with = |extra: &[&str]| -> Vec<String> {
+        let mut a = vec!["--from".to_string(), good.clone()];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let file = |name: &str, edit: &dyn Fn(&mut Value)| -> Vec<String> {
+        vec!["--from".into(), bifurcations_file(dir.path(), name, edit)]
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (with(&["--dt-max", "1e-12"]), "dt_max = 1e-12 s needs"),
+        (
+            with(&["--min-steps", "4294967295"]),
+            "N = 4294967294 steps per period",
+        ),
+        (with(&["--box", "1e-300:1:0:1"]), "f = 1e-300 Hz"),
+        (with(&["--max-steps", "1000"]), "a curve needs about"),
+        (
+            with(&["--ds-max", "1e-9"]),
+            "ds_max = 1e-9 is below the smallest step ds_min = 1e-6",
+        ),
+        (
+            file("dt.json", &|v| v["settings"]["dt_max_s"] = 1e-12.into()),
+            "dt_max = 1e-12 s needs",
+        ),
+        (
+            file("min.json", &|v| {
+                v["settings"]["min_steps"] = 4294967295u32.into()
+            }),
+            "N = 4294967294 steps per period",
+        ),
+        (
+            file("f.json", &|v| {
+                v["bifurcations"][0]["fixed"]["value"] = 1e-300.into()
+            }),
+            "f = 1e-300 Hz",
+        ),
+        (
+            file("j.json", &|v| v["params"]["J"] = (-1.0).into()),
+            "parameter J = -1 is invalid",
+        ),
+        (
+            file("p0.json", &|v| v["bifurcations"][0]["period"] = 0.into()),
+            "bifurcations[0].period 0 is invalid",
+        ),
+        (
+            file("fneg.json", &|v| {
+                v["bifurcations"][0]["fixed"]["value"] = (-3.2).into()
+            }),
+            "bifurcations[0] at f = -3.2 Hz",
+        ),
+        (
+            file("dc.json", &|v| v["settings"]["current"] = "dc".into()),
+            "settings.current dc with duty 0.5 is invalid",
+        ),
+        (
+            file("nodt.json", &|v| {
+                v["settings"].as_object_mut().unwrap().remove("dt_max_s");
+            }),
+            "settings is malformed: missing field `dt_max_s`",
+        ),
+        (
+            file("nolist.json", &|v| v["bifurcations"] = "none".into()),
+            "\"bifurcations\" is not a list",
+        ),
+    ];
+    for (args, expected) in cases {
+        let a = magpend()
+            .arg("curves")
+            .args(&args)
+            .arg("--quiet")
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .failure();
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}

@@ -362,3 +362,132 @@ fn errors_say_why() {
         "{r:?}"
     );
 }
+
+/// A folder that the `map` product owns (its marker, no files).
+fn map_folder(dir: &std::path::Path) {
+    magpend::io::outdir::claim(dir, "map", false)
+        .unwrap()
+        .finish()
+        .unwrap();
+}
+
+/// An observer that asks every run to stop.
+struct StopAtOnce;
+
+impl magpend::observe::Observer for StopAtOnce {
+    fn done(&self, _: u64, _: u64) {}
+
+    fn stop_requested(&self) -> bool {
+        true
+    }
+}
+
+/// `orbit`'s library call keeps the folder rules and the cost limit without the CLI: another
+/// product's folder and a foreign folder are refused before any work, a search over the step
+/// limit or beyond the step counter is refused before the folder is even created.
+#[test]
+fn orbit_product_refuses_other_folders_and_costs_over_the_limit() {
+    use magpend::products::driver::{Dest, ProductError};
+    use magpend::products::orbit::{run, OrbitSpec};
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = Counter::default();
+    let spec = OrbitSpec {
+        transient: Some(300),
+        ..OrbitSpec::default()
+    };
+    let owned = tmp.path().join("map");
+    map_folder(&owned);
+    let e = run(&spec, &Dest::new(&owned), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ProductError::Folder(_)) && e.to_string().contains("holds a 'map' output"),
+        "{e}"
+    );
+    let foreign = tmp.path().join("foreign");
+    std::fs::create_dir(&foreign).unwrap();
+    std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    let e = run(&spec, &Dest::new(&foreign), &quiet).unwrap_err();
+    assert!(matches!(e, ProductError::Folder(_)), "{e}");
+    assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 1);
+    let out = tmp.path().join("o");
+    let one = Dest {
+        max_steps: 1,
+        ..Dest::new(&out)
+    };
+    let e = run(&spec, &one, &quiet).unwrap_err();
+    assert!(
+        matches!(&e, ProductError::Invalid(m) if m.contains("above the limit of 1")),
+        "{e}"
+    );
+    let huge_n = OrbitSpec {
+        min_steps: u32::MAX,
+        ..spec.clone()
+    };
+    let e = run(&huge_n, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(e.to_string().contains("N = 4294967294"), "{e}");
+    let tiny_dt = OrbitSpec {
+        dt_max: 1e-12,
+        ..spec.clone()
+    };
+    let e = run(&tiny_dt, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(matches!(e, ProductError::Cost(_)), "{e}");
+    assert!(!out.exists(), "nothing is written for a refused run");
+    // A stop asked before the search leaves no folder behind.
+    let e = run(&spec, &Dest::new(&out), &StopAtOnce).unwrap_err();
+    assert!(matches!(e, ProductError::Interrupted { .. }), "{e}");
+    assert!(!out.exists());
+}
+
+/// `continue`'s library call: another product's folder is refused, a branch over the step limit
+/// and a largest step below the smallest are refused before any work, and a stop asked before the
+/// first branch leaves nothing.
+#[test]
+fn continue_product_refuses_other_folders_costs_and_steps_that_cannot_step() {
+    use magpend::products::continuation::{run, AxisRange, ContinueFrom, ContinueSpec};
+    use magpend::products::driver::{Dest, ProductError};
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = Counter::default();
+    let axis = AxisRange::new(Parameter::Im, 0.15, 0.25).unwrap();
+    let spec = ContinueSpec {
+        transient: Some(300),
+        ..ContinueSpec::new(axis, ContinueFrom::Ic([0.1, 0.0]))
+    };
+    let owned = tmp.path().join("map");
+    map_folder(&owned);
+    let e = run(&spec, &Dest::new(&owned), &quiet).unwrap_err();
+    assert!(matches!(e, ProductError::Folder(_)), "{e}");
+    let out = tmp.path().join("c");
+    let one = Dest {
+        max_steps: 1,
+        ..Dest::new(&out)
+    };
+    let e = run(&spec, &one, &quiet).unwrap_err();
+    assert!(
+        matches!(&e, ProductError::Invalid(m) if m.contains("above the limit of 1")),
+        "{e}"
+    );
+    let many = ContinueSpec {
+        settings: magpend::orbit::ContinuationSettings {
+            max_points: u32::MAX as usize,
+            ..spec.settings
+        },
+        ..spec.clone()
+    };
+    let e = run(&many, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(e.to_string().contains("4294967295 points"), "{e}");
+    let stuck = ContinueSpec {
+        settings: magpend::orbit::ContinuationSettings {
+            ds_max: 1e-9,
+            ..spec.settings
+        },
+        ..spec.clone()
+    };
+    let e = run(&stuck, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(
+        matches!(&e, ProductError::Invalid(m) if m.contains("ds_max = 1e-9 is below the smallest step")),
+        "{e}"
+    );
+    assert!(!out.exists(), "nothing is written for a refused run");
+    let e = run(&spec, &Dest::new(&out), &StopAtOnce).unwrap_err();
+    assert!(matches!(e, ProductError::Interrupted { .. }), "{e}");
+    assert!(!out.exists());
+}

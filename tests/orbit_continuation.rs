@@ -14,8 +14,8 @@ use magpend::orbit::exact::exact_curves;
 use magpend::orbit::jumps::{contains, explain_all, sweep_branches, JumpKind, SweepTrace};
 use magpend::orbit::shooting::{settle, shoot_least};
 use magpend::orbit::{
-    continue_orbit, shoot, BifurcationKind, BranchSettings, Direction, NewtonSettings, Parameter,
-    Strobe,
+    continue_orbit, shoot, BifurcationKind, ContinuationSettings, Direction, NewtonSettings,
+    Parameter, Strobe,
 };
 use magpend::products::map::MapSpec;
 use magpend::products::sweep::{compute, Direction as SweepDirection, SweepAxis, SweepSpec};
@@ -52,7 +52,7 @@ fn sweep(
     };
     let engine = CpuEngine::new(Precision::F64, None).unwrap();
     let res = compute(&engine, &base, &Plan::default(), &spec, &Counter::default()).unwrap();
-    SweepTrace::from_sweep(&res, 0)
+    magpend::products::sweep::trace_of(&res, 0)
 }
 
 fn steps(from: f64, to: f64) -> Vec<f64> {
@@ -72,7 +72,7 @@ fn steps(from: f64, to: f64) -> Vec<f64> {
 #[test]
 fn sec3_2_every_jump_of_the_3_2_hz_sweep_is_a_bifurcation_of_the_continued_branch() {
     let base = map(CurrentKind::Sine, 3.2, 0.0);
-    let s = BranchSettings::default();
+    let s = ContinuationSettings::default();
     let cases = [
         (
             SweepDirection::Up,
@@ -188,7 +188,7 @@ fn sec3_2_every_jump_of_the_3_2_hz_sweep_is_a_bifurcation_of_the_continued_branc
 /// 0.04 A lies between two period doublings of that branch.
 #[test]
 fn sec4_square_current_onset_is_a_branch_point_of_the_rest_state() {
-    let s = BranchSettings::default();
+    let s = ContinuationSettings::default();
     let base = map(CurrentKind::Square, 3.2, 0.005);
     let rest = shoot(&base, [1e-3, 0.0], 1, &s.newton).unwrap();
     assert!(rest.points[0][0].abs() < 1e-12);
@@ -265,8 +265,8 @@ fn sec4_square_current_onset_is_a_branch_point_of_the_rest_state() {
 /// by an O(dt⁴) change of the Poincaré points only.
 #[test]
 fn continuation_in_f_keeps_n_fixed() {
-    let s = BranchSettings::default();
-    let n = steps_for_range(Parameter::F, (3.0, 3.4), 0.0, 2.5e-4, 400);
+    let s = ContinuationSettings::default();
+    let n = steps_for_range(Parameter::F, (3.0, 3.4), 0.0, 2.5e-4, 400).unwrap();
     assert_eq!(n.get(), 1334);
     assert!(n.step(3.0) <= 2.5e-4);
     let rule = map(CurrentKind::Sine, 3.2, 0.2);
@@ -380,7 +380,7 @@ fn floquet_of_map_cells_matches_the_engines_lyapunov_exponents() {
 /// in I_m at 3.2 Hz, passes through the Fig 6A orbit's θm.
 #[test]
 fn exact_amplitude_curve_passes_through_the_fig_6a_orbit() {
-    let s = BranchSettings::default();
+    let s = ContinuationSettings::default();
     let m = map(CurrentKind::Sine, 3.2, 0.2);
     // From (0.1, 0) the motion at 0.35 A is still chaotic after 300 periods: that seed fails, and
     // says so.
@@ -434,7 +434,7 @@ fn exact_amplitude_curve_passes_through_the_fig_6a_orbit() {
 /// steps sees P4 up to 0.1860 A, P8 from 0.1861 A and no period ≤ 10 from 0.1899 A.
 #[test]
 fn period_doubling_cascade_at_5_5_hz_approaches_feigenbaum() {
-    let s = BranchSettings::default();
+    let s = ContinuationSettings::default();
     let m = map(CurrentKind::Sine, 5.5, 0.15);
     let (x, p) = settle(&m, [0.1, 0.0], 300, Some(4), 16).unwrap();
     let o = shoot(&m, x, p, &s.newton).unwrap();

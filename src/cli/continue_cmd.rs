@@ -3,68 +3,17 @@
 //! and the explanation of a sweep's jumps.
 
 use super::common::{DynamicsArgs, ParamArgs};
-use super::orbit::{default_transient, with_hint};
+use super::orbit::cli_error;
 use super::parse;
-use crate::orbit::branch::{steps_for_range, BranchSettings, Direction, EndReason};
-use crate::orbit::command::{
-    run_continue, ContinueRequest, ContinueResult, ContinueStart, OrbitStart,
-};
-use crate::orbit::continue_outputs::write_continue;
-use crate::orbit::outputs::{read_orbit, read_sweep};
-use crate::orbit::{NewtonSettings, Parameter, Strobe};
-use anyhow::{bail, Result};
+use super::progress::Lines;
+use crate::orbit::branch::EndReason;
+use crate::orbit::{ContinuationSettings, Direction, Parameter};
+use crate::products::continuation::{self, AxisRange, ContinueFrom, ContinueResult, ContinueSpec};
+use crate::products::driver::Dest;
+use crate::products::orbit::cost;
+use anyhow::Result;
 use clap::{Args, ValueEnum};
-use serde_json::json;
-use std::path::{Path, PathBuf};
-use std::time::Instant;
-
-/// Default fixed frequency of an I_m continuation, Hz.
-const DEFAULT_F: f64 = 3.2;
-/// Default fixed amplitude of an f continuation, A.
-const DEFAULT_IM: f64 = 0.2;
-
-/// A continued parameter and its range `im:MIN:MAX` or `f:MIN:MAX`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AxisRange {
-    /// The parameter.
-    pub axis: Parameter,
-    /// MIN.
-    pub min: f64,
-    /// MAX.
-    pub max: f64,
-}
-
-/// Parses `im:MIN:MAX` (A, 0 ≤ MIN < MAX) or `f:MIN:MAX` (Hz, 0 < MIN < MAX).
-pub fn axis_range(s: &str) -> Result<AxisRange, String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 3 {
-        return Err(format!(
-            "'{s}' is not im:MIN:MAX or f:MIN:MAX (e.g. im:0:2)"
-        ));
-    }
-    let axis = match parts[0].trim() {
-        "im" => Parameter::Im,
-        "f" => Parameter::F,
-        other => {
-            return Err(format!(
-                "axis '{other}' in '{s}' is unknown: expected im or f"
-            ))
-        }
-    };
-    let (min, max) = (parse::finite(parts[1])?, parse::finite(parts[2])?);
-    if min >= max {
-        return Err(format!("MIN = {min} is not below MAX = {max} in '{s}'"));
-    }
-    match axis {
-        Parameter::F if min <= 0.0 => Err(format!(
-            "f minimum {min} in '{s}' leaves the physical domain: expected frequencies > 0 Hz"
-        )),
-        Parameter::Im if min < 0.0 => Err(format!(
-            "I_m minimum {min} in '{s}' leaves the physical domain: expected amplitudes >= 0 A"
-        )),
-        _ => Ok(AxisRange { axis, min, max }),
-    }
-}
+use std::path::PathBuf;
 
 /// Which way to continue.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -86,7 +35,7 @@ pub struct ContinueCmd {
     dynamics: DynamicsArgs,
     /// The continued parameter and its range: `im:MIN:MAX` (A) or `f:MIN:MAX` (Hz). Along f the
     /// steps per period N stay fixed, chosen by the step rule at MIN (so dt ≤ --dt-max everywhere).
-    #[arg(long, value_name = "im|f:MIN:MAX", value_parser = axis_range, allow_hyphen_values = true)]
+    #[arg(long, value_name = "im|f:MIN:MAX", value_parser = AxisRange::parse, allow_hyphen_values = true)]
     axis: AxisRange,
     /// Fixed frequency of an I_m continuation, Hz [default: 3.2, or the orbit.json's].
     #[arg(long = "f", value_name = "HZ", value_parser = parse::positive, allow_negative_numbers = true)]
@@ -116,7 +65,7 @@ pub struct ContinueCmd {
     #[arg(long, value_enum, default_value_t = DirectionArg::Both)]
     direction: DirectionArg,
     /// Switch onto the period-2p branch at every period doubling, following cascades up to this
-    /// period (e.g. 16); 0: no switching.
+    /// period (e.g. 16, at most 64); 0: no switching.
     #[arg(long, value_name = "P", default_value_t = 0)]
     switch_pd: u32,
     /// Most points per branch and direction.
@@ -132,9 +81,17 @@ pub struct ContinueCmd {
     /// branch.png and every jump of its branches is explained (fold, period doubling, basin escape).
     #[arg(long, value_name = "DIR")]
     overlay_sweep: Option<PathBuf>,
+    /// Refuse a branch (or the start's orbit search) of more RK4 steps than this (points ×
+    /// corrector solves × period × N, estimated before the run; about 1e7 steps/s on one core).
+    #[arg(long, value_name = "STEPS", default_value_t = cost::DEFAULT_MAX_STEPS, value_parser = parse::big_count)]
+    max_steps: u64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
+    /// Replace what --out holds if another product (or another run) wrote it: its files are
+    /// removed first. A non-empty folder that magpend did not write is refused even so.
+    #[arg(long)]
+    force: bool,
 }
 
 fn to_direction(d: DirectionArg) -> Direction {
@@ -149,162 +106,48 @@ impl ContinueCmd {
     /// Runs the continuation, prints its bifurcations and writes branch.csv, bifurcations.json
     /// and branch.png.
     pub fn run(&self) -> Result<()> {
-        let ax = self.axis;
-        let range = (ax.min, ax.max);
-        match (ax.axis, self.f, self.im) {
-            (Parameter::Im, _, Some(im)) => bail!("--im {im} conflicts with --axis im:...: expected --f for the fixed frequency of an I_m continuation"),
-            (Parameter::F, Some(f), _) => bail!("--f {f} conflicts with --axis f:...: expected --im for the fixed amplitude of an f continuation"),
-            _ => {}
-        }
-        let from_path = Path::new(&self.from);
-        let orbit = if from_path.is_file() {
-            Some(read_orbit(from_path)?)
-        } else {
-            None
-        };
-        let sweep_dir = from_path
-            .is_dir()
-            .then(|| read_sweep(from_path))
-            .transpose()?;
-        let overlay = self.overlay_sweep.as_deref().map(read_sweep).transpose()?;
-        // The fixed parameter: given, else the orbit's or the sweep's, else the default.
-        let file_fixed = orbit
-            .as_ref()
-            .map(|o| o.map.get(ax.axis.other()))
-            .or_else(|| sweep_dir.as_ref().and_then(|s| s.fixed.first().copied()));
-        let given = match ax.axis {
-            Parameter::Im => self.f,
-            Parameter::F => self.im,
-        };
-        let fixed = match (given, file_fixed) {
-            (Some(g), Some(v)) if g != v => bail!(
-                "--{} {g} differs from {}'s {v}: expected the start's own value (or leave it out)",
-                ax.axis.other().name(),
-                self.from
-            ),
-            (Some(g), _) => g,
-            (None, Some(v)) => v,
-            (None, None) => match ax.axis {
-                Parameter::Im => DEFAULT_F,
-                Parameter::F => DEFAULT_IM,
-            },
-        };
-        let params = match &orbit {
-            Some(o) => {
-                let args = self
-                    .params
-                    .params
-                    .is_some()
-                    .then(|| self.params.load())
-                    .transpose()?;
-                if args.as_ref().is_some_and(|p| *p != o.map.params) {
-                    bail!("--params differs from the parameter set in {}: leave it out to use the orbit's", self.from);
-                }
-                if o.map.model != self.dynamics.model
-                    || o.map.current.kind != self.dynamics.current
-                    || o.map.current.duty != self.dynamics.duty
-                {
-                    bail!(
-                        "{} holds a {} orbit with a {} current (duty {}): pass --model {} --current {} --duty {}",
-                        self.from,
-                        o.map.model.name(),
-                        o.map.current.kind.name(),
-                        o.map.current.duty,
-                        o.map.model.name(),
-                        o.map.current.kind.name(),
-                        o.map.current.duty
-                    );
-                }
-                o.map.params.clone()
-            }
-            None => self.params.load()?,
-        };
-        let (f, im) = match ax.axis {
-            Parameter::Im => (fixed, range.0),
-            Parameter::F => (range.0, fixed),
-        };
-        let n = steps_for_range(
-            ax.axis,
-            range,
-            f,
-            self.dynamics.dt_max,
-            self.dynamics.min_steps,
-        );
-        let map = Strobe::new(params, self.dynamics.model, self.dynamics.current(im), f, n)?;
-        for (name, sw) in [("--from", &sweep_dir), ("--overlay-sweep", &overlay)] {
-            if let Some(sw) = sw {
-                if sw.axis != ax.axis || sw.fixed.first() != Some(&fixed) {
-                    bail!(
-                        "{name}: the sweep runs along {} at {:?}, not along {} at {fixed}",
-                        sw.axis.name(),
-                        sw.fixed,
-                        ax.axis.name()
-                    );
-                }
-            }
-        }
-        let start = if let Some(o) = orbit {
-            ContinueStart::Orbit(Box::new(o))
-        } else if let Some(sw) = &sweep_dir {
-            ContinueStart::Sweep(sw.traces.clone())
-        } else {
-            let ic = parse::ic(&self.from).map_err(|e| {
-                anyhow::anyhow!(
-                    "--from {}: not an orbit.json, a sweep directory or THETA0,OMEGA0 ({e})",
-                    self.from
-                )
-            })?;
-            let at = self.start.unwrap_or(range.0);
-            let f_at = if ax.axis == Parameter::F { at } else { f };
-            ContinueStart::Search {
-                at,
-                start: OrbitStart::Ic {
-                    ic,
-                    transient: self.transient.unwrap_or_else(|| default_transient(f_at)),
-                },
-                period: self.period.map(|p| p as usize),
-            }
-        };
-        let settings = BranchSettings {
-            newton: NewtonSettings::default(),
-            max_points: self.max_points as usize,
-            ds_max: self.ds_max,
-            locate_tol: self.locate_tol,
-            ..BranchSettings::default()
-        };
-        let req = ContinueRequest {
-            map: map.clone(),
-            axis: ax.axis,
-            range,
-            start,
+        let from = ContinueFrom::parse(&self.from).map_err(anyhow::Error::msg)?;
+        let spec = ContinueSpec {
+            params: self
+                .params
+                .params
+                .is_some()
+                .then(|| self.params.load())
+                .transpose()?,
+            model: self.dynamics.model,
+            current: self.dynamics.current,
+            duty: self.dynamics.duty,
+            dt_max: self.dynamics.dt_max,
+            min_steps: self.dynamics.min_steps,
+            axis: self.axis,
+            f: self.f,
+            im: self.im,
+            from,
+            start: self.start,
+            period: self.period.map(|p| p as usize),
+            transient: self.transient,
             direction: to_direction(self.direction),
-            switch_up_to: self.switch_pd as usize,
-            jumps_of: overlay
-                .as_ref()
-                .map(|s| s.traces.clone())
-                .unwrap_or_default(),
-            settings,
+            switch_pd: self.switch_pd as usize,
+            settings: ContinuationSettings {
+                max_points: self.max_points as usize,
+                ds_max: self.ds_max,
+                locate_tol: self.locate_tol,
+                ..ContinuationSettings::default()
+            },
+            overlay_sweep: self.overlay_sweep.clone(),
+            max_steps: self.max_steps,
         };
-        let started = Instant::now();
-        let res = run_continue(&req).map_err(with_hint)?;
-        let wall = started.elapsed().as_secs_f64();
-        write_continue(
-            &self.out,
-            &req,
-            &res,
-            overlay.as_ref(),
-            wall,
-            json!({
-                "from": self.from,
-                "overlay_sweep": self.overlay_sweep,
-                "dt_max_s": self.dynamics.dt_max,
-                "min_steps": self.dynamics.min_steps,
-            }),
-        )?;
-        print!("{}", summary(&res, ax.axis, n.get()));
+        let dest = Dest {
+            force: self.force,
+            max_steps: self.max_steps,
+            ..Dest::new(&self.out)
+        };
+        let report = continuation::run(&spec, &dest, &Lines).map_err(cli_error)?;
+        print!("{}", summary(&report.result, report.axis, report.n.get()));
         println!(
-            "{} branches in {wall:.1} s; wrote {}",
-            res.branches.len(),
+            "{} branches in {:.1} s; wrote {}",
+            report.result.branches.len(),
+            report.wall_s,
             self.out.display()
         );
         Ok(())

@@ -2,19 +2,17 @@
 //! plane, continued in two parameters from the points of `magpend continue` or from a map's label
 //! boundaries.
 
+use super::orbit::cli_error;
 use super::parse;
 use super::progress::Bar;
-use crate::orbit::curve::command::{default_box, run_curves, CurvesRequest, CurvesStart};
-use crate::orbit::curve::inputs::{read_bifurcations, read_map};
-use crate::orbit::curve::outputs::write_curves;
-use crate::orbit::curve::seeds::boundary_pairs;
-use crate::orbit::curve::{CurveSettings, CurvesResult, ParamBox};
-use crate::orbit::BifurcationKind;
+use crate::orbit::curve::{CurvePoint, ParamBox};
+use crate::orbit::{BifurcationKind, ContinuationSettings};
+use crate::products::curves::{self, parse_box, CurvesFrom, CurvesResult, CurvesSpec};
+use crate::products::driver::Dest;
+use crate::products::orbit::cost;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use serde_json::json;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// Which curves to trace.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -44,26 +42,6 @@ impl KindArg {
     }
 }
 
-/// Parses `FMIN:FMAX:IMIN:IMAX` (Hz, A; 0 < FMIN < FMAX, 0 ≤ IMIN < IMAX).
-pub fn param_box(s: &str) -> Result<ParamBox, String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 4 {
-        return Err(format!(
-            "'{s}' is not FMIN:FMAX:IMIN:IMAX (Hz, A; e.g. 2:4:0:2)"
-        ));
-    }
-    let v = parts
-        .iter()
-        .map(|p| parse::finite(p))
-        .collect::<Result<Vec<f64>, String>>()?;
-    let bx = ParamBox {
-        f: (v[0], v[1]),
-        im: (v[2], v[3]),
-    };
-    bx.validate().map_err(|e| format!("'{s}': {e}"))?;
-    Ok(bx)
-}
-
 /// Arguments of `magpend curves`.
 #[derive(Args, Debug)]
 pub struct CurvesCmd {
@@ -85,7 +63,7 @@ pub struct CurvesCmd {
     /// extent; with --from f from half the lowest seed frequency to twice the highest (within
     /// 0.2–10 Hz) and I_m 0–5 A]. N steps per period is fixed along every curve, by the step rule
     /// at FMIN (so dt <= --dt-max in the whole box).
-    #[arg(long = "box", value_name = "FMIN:FMAX:IMIN:IMAX", value_parser = param_box)]
+    #[arg(long = "box", value_name = "FMIN:FMAX:IMIN:IMAX", value_parser = parse_box)]
     bx: Option<ParamBox>,
     /// Largest RK4 step, seconds [default: the source's, else 2.5e-4].
     #[arg(long, value_name = "SECONDS", value_parser = parse::positive, allow_negative_numbers = true)]
@@ -105,6 +83,10 @@ pub struct CurvesCmd {
     /// Most curves traced (further seeds are listed as skipped).
     #[arg(long, value_name = "N", default_value_t = 64, value_parser = parse::count)]
     max_curves: u32,
+    /// Refuse a curve (or a map boundary pair's location) of more RK4 steps than this (points ×
+    /// corrector solves × period × N, estimated before the run; about 1e7 steps/s on one core).
+    #[arg(long, value_name = "STEPS", default_value_t = cost::DEFAULT_MAX_STEPS, value_parser = parse::big_count)]
+    max_steps: u64,
     /// Output directory: curves.json, curves.csv, curves.png, meta.json.
     #[arg(long, value_name = "DIR", default_value = "out-curves")]
     out: PathBuf,
@@ -120,89 +102,43 @@ pub struct CurvesCmd {
 impl CurvesCmd {
     /// Reads the seeds' source, traces the curves, writes the outputs and prints a summary.
     pub fn run(&self) -> Result<()> {
-        let kinds = self.kind.kinds();
-        let (start, params, source) = match (&self.from, &self.seed_from) {
-            (Some(path), _) => {
-                let file = read_bifurcations(path)?;
-                let params = file.params.clone();
-                (CurvesStart::Bifurcations(Box::new(file)), params, path)
-            }
-            (None, Some(dir)) => {
-                let cells = read_map(dir)?;
-                let params = cells.params.clone();
-                (CurvesStart::Map(Box::new(cells)), params, dir)
-            }
+        let (from, what) = match (&self.from, &self.seed_from) {
+            (Some(path), _) => (CurvesFrom::Bifurcations(path.clone()), "seeds"),
+            (None, Some(dir)) => (CurvesFrom::Map(dir.clone()), "cell pairs"),
             (None, None) => {
                 anyhow::bail!("expected --from BIFURCATIONS.JSON or --seed-from MAPDIR")
             }
         };
-        let (total, what, title) = match &start {
-            CurvesStart::Bifurcations(b) => (
-                b.entries.iter().filter(|e| kinds.contains(&e.kind)).count(),
-                "seeds",
-                format!("{} {}", b.model.name(), b.current.name()),
-            ),
-            CurvesStart::Map(m) => (
-                boundary_pairs(&m.label, m.im.n, m.f.n).len(),
-                "cell pairs",
-                format!("{} {}", m.model.name(), m.current.name()),
-            ),
-        };
-        let bx = self.bx.unwrap_or_else(|| default_box(&start));
-        let req = CurvesRequest {
-            start,
-            kinds: kinds.clone(),
-            bx: Some(bx),
+        let spec = CurvesSpec {
+            kinds: self.kind.kinds(),
+            bx: self.bx,
             dt_max: self.dt_max,
             min_steps: self.min_steps,
-            settings: CurveSettings {
+            settings: ContinuationSettings {
                 max_points: self.max_points as usize,
                 ds_max: self.ds_max,
                 locate_tol: self.locate_tol,
-                ..CurveSettings::default()
+                ..ContinuationSettings::curves()
             },
             max_curves: self.max_curves as usize,
+            max_steps: self.max_steps,
+            ..CurvesSpec::new(from)
         };
-        let run = json!({
-            "from": self.from,
-            "seed_from": self.seed_from,
-            "kind": format!("{:?}", self.kind),
-            "box": format!("{bx:?}"),
-            "dt_max": self.dt_max,
-            "min_steps": self.min_steps,
-            "max_points": self.max_points,
-            "ds_max": self.ds_max,
-            "locate_tol": self.locate_tol,
-            "max_curves": self.max_curves,
-        });
-        let out = crate::io::outdir::claim_run(&self.out, "curves", &run, self.force)?;
-        let bar = Bar::new(total as u64, what, self.quiet);
-        let started = Instant::now();
-        let res = run_curves(&req, &bar);
+        let dest = Dest {
+            force: self.force,
+            max_steps: self.max_steps,
+            ..Dest::new(&self.out)
+        };
+        let bar = Bar::new(0, what, self.quiet);
+        let report = curves::run(&spec, &dest, &bar);
         bar.finish();
-        let res = res?;
-        let wall = started.elapsed().as_secs_f64();
-        write_curves(
-            &self.out,
-            &params,
-            &res,
-            &title,
-            json!({
-                "from": self.from,
-                "seed_from": self.seed_from,
-                "kinds": kinds,
-                "box_given": self.bx.is_some(),
-                "max_curves": self.max_curves,
-                "curve_settings": req.settings,
-            }),
-            wall,
-        )?;
-        out.finish()?;
-        print!("{}", summary(&res));
+        let report = report.map_err(cli_error)?;
+        print!("{}", summary(&report.result));
         println!(
-            "{} curves from {} in {wall:.1} s; wrote {}",
-            res.curves.len(),
-            source.display(),
+            "{} curves from {} in {:.1} s; wrote {}",
+            report.result.curves.len(),
+            report.source.display(),
+            report.wall_s,
             self.out.display()
         );
         Ok(())
@@ -221,7 +157,7 @@ pub fn summary(res: &CurvesResult) -> String {
         res.n.step(res.bx.f.0)
     );
     for c in &res.curves {
-        let span = |get: fn(&crate::orbit::curve::CurvePoint) -> f64| {
+        let span = |get: fn(&CurvePoint) -> f64| {
             c.points
                 .iter()
                 .map(get)

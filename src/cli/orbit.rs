@@ -2,13 +2,12 @@
 
 use super::common::{DynamicsArgs, ParamArgs};
 use super::parse;
-use crate::io;
-use crate::orbit::command::{find_orbit, OrbitStart};
-use crate::orbit::outputs::write_orbit;
-use crate::orbit::{NewtonSettings, Orbit, OrbitError, Strobe};
+use super::progress::Lines;
+use crate::orbit::{NewtonSettings, Orbit, OrbitError};
+use crate::products::driver::{Dest, ProductError};
+use crate::products::orbit::{self, cost, OrbitSpec};
 use anyhow::Result;
 use clap::Args;
-use serde_json::json;
 use std::path::PathBuf;
 
 /// Arguments of `magpend orbit`.
@@ -29,7 +28,7 @@ pub struct OrbitCmd {
     #[arg(long, value_name = "THETA0,OMEGA0", value_parser = parse::ic, allow_hyphen_values = true, conflicts_with = "guess")]
     ic: Option<[f64; 2]>,
     /// A point on the orbit, THETA,OMEGA at phase 0 (rad, rad/s), taken as Newton's guess directly
-    /// (needs --period).
+    /// (needs --period; no transient runs).
     #[arg(long, value_name = "THETA,OMEGA", value_parser = parse::ic, allow_hyphen_values = true)]
     guess: Option<[f64; 2]>,
     /// The orbit's period in forcing periods (a period-p orbit repeats after pT).
@@ -41,18 +40,32 @@ pub struct OrbitCmd {
     /// Newton's tolerance on ‖P^p(x) − x‖ (rad, rad/s, Euclidean).
     #[arg(long, value_name = "TOL", default_value_t = 1e-11, value_parser = parse::positive)]
     tol: f64,
+    /// Refuse an orbit search of more RK4 steps than this (its transient and Newton's flows,
+    /// estimated before it runs; about 1e7 steps/s on one core).
+    #[arg(long, value_name = "STEPS", default_value_t = cost::DEFAULT_MAX_STEPS, value_parser = parse::big_count)]
+    max_steps: u64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out")]
     out: PathBuf,
+    /// Replace what --out holds if another product (or another run) wrote it: its files are
+    /// removed first. A non-empty folder that magpend did not write is refused even so.
+    #[arg(long)]
+    force: bool,
 }
 
-pub use crate::products::trajectory::default_transient;
-
-/// Adds the fix to an orbit error that has one on the command line.
-pub fn with_hint(e: OrbitError) -> anyhow::Error {
+/// A Newton product's error as the CLI says it: the typed errors inside a [`ProductError`] get
+/// the CLI's advice ([`super::explain`]), an orbit search's failure the flag that fixes it.
+pub fn cli_error(e: ProductError) -> anyhow::Error {
     match e {
-        OrbitError::WrongPeriod { least, .. } => anyhow::anyhow!("{e}: use --period {least}"),
-        OrbitError::NoPeriod { .. } => anyhow::anyhow!("{e} (--period, --transient)"),
+        ProductError::Folder(e) => e.into(),
+        ProductError::Cost(e) => e.into(),
+        ProductError::Failed(e) => match e.downcast_ref::<OrbitError>() {
+            Some(o @ OrbitError::WrongPeriod { least, .. }) => {
+                anyhow::anyhow!("{o}: use --period {least}")
+            }
+            Some(o @ OrbitError::NoPeriod { .. }) => anyhow::anyhow!("{o} (--period, --transient)"),
+            _ => e,
+        },
         e => e.into(),
     }
 }
@@ -60,49 +73,32 @@ pub fn with_hint(e: OrbitError) -> anyhow::Error {
 impl OrbitCmd {
     /// Finds the orbit, prints it and writes orbit.json and phase.png.
     pub fn run(&self) -> Result<()> {
-        if self.guess.is_some() && self.period.is_none() {
-            anyhow::bail!("--guess needs --period P (the orbit's period in forcing periods): no transient runs to detect it");
-        }
-        let params = self.params.load()?;
-        let n = self.dynamics.steps(self.f)?;
-        let map = Strobe::new(
-            params,
-            self.dynamics.model,
-            self.dynamics.current(self.im),
-            self.f,
-            n,
-        )?;
-        let transient = self.transient.unwrap_or_else(|| default_transient(self.f));
-        let start = match self.guess {
-            Some(x) => OrbitStart::Guess(x),
-            None => OrbitStart::Ic {
-                ic: self.ic.unwrap_or([0.1, 0.0]),
-                transient,
+        let spec = OrbitSpec {
+            params: self.params.load()?,
+            model: self.dynamics.model,
+            current: self.dynamics.current,
+            duty: self.dynamics.duty,
+            dt_max: self.dynamics.dt_max,
+            min_steps: self.dynamics.min_steps,
+            f: self.f,
+            im: self.im,
+            ic: self.ic,
+            guess: self.guess,
+            period: self.period.map(|p| p as usize),
+            transient: self.transient,
+            newton: NewtonSettings {
+                tol: self.tol,
+                ..NewtonSettings::default()
             },
+            max_steps: self.max_steps,
         };
-        let newton = NewtonSettings {
-            tol: self.tol,
-            ..NewtonSettings::default()
+        let dest = Dest {
+            force: self.force,
+            max_steps: self.max_steps,
+            ..Dest::new(&self.out)
         };
-        let orbit = find_orbit(&map, &start, self.period.map(|p| p as usize), &newton)
-            .map_err(with_hint)?;
-        io::atomic::prepare_dir(&self.out)?;
-        let settings = json!({
-            "model": map.model,
-            "current": map.current.kind,
-            "duty": map.current.duty,
-            "effective_duty": map.current.effective_duty(n.get()),
-            "f_Hz": self.f,
-            "im_A": self.im,
-            "start": start,
-            "period_given": self.period,
-            "steps_per_period": n.get(),
-            "dt_max_s": self.dynamics.dt_max,
-            "min_steps": self.dynamics.min_steps,
-            "newton": newton,
-        });
-        write_orbit(&self.out, &orbit, settings)?;
-        print!("{}", describe(&orbit));
+        let report = orbit::run(&spec, &dest, &Lines).map_err(cli_error)?;
+        print!("{}", describe(&report.orbit));
         println!("wrote {}", self.out.display());
         Ok(())
     }

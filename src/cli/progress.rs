@@ -96,6 +96,9 @@ impl Observer for Bar {
     }
 
     fn event(&self, event: &Event<'_>) {
+        if let Event::Units { total, .. } = *event {
+            self.bar.set_length(total);
+        }
         if let Some(line) = event_line(event) {
             self.bar.suspend(|| eprintln!("{line}"));
         }

@@ -13,9 +13,10 @@
 //! - Predictor v + ds·t; corrector: Newton on (G(v) = 0, t·(v − v_pred) = 0) (Keller), converged
 //!   at ‖G‖ < `tol`, or after an update below 1e-10 (1 + ‖v‖) with ‖G‖ < 1e-6 (the error left is
 //!   the update's square; strongly unstable orbits cannot get ‖G‖ below their round-off floor).
-//! - Step control: ds grows ×1.5 (to `ds_max`) after a corrector of at most `target_newton`
-//!   iterations, shrinks ×0.5 after more than one more; a failed corrector or a tangent turning by more than
-//!   `max_turn` halves ds and retries; below `ds_min` the curve ends.
+//! - Step control: the first step is `ds` (at most `ds_max`); ds grows ×1.5 (to `ds_max`) after
+//!   a corrector of at most `target_newton` iterations, shrinks ×0.5 after more than one more; a
+//!   failed corrector or a tangent turning by more than `max_turn` halves ds and retries; below
+//!   `ds_min` the curve ends.
 //! - A step whose new point the problem refuses ([`Residual::accept`] gives a reason) is halved
 //!   and retried; the curve ends there only below `ds_min`.
 //! - A curve leaving the box `bounds` ends exactly on it (the last corrector fixes the unknown that
@@ -323,7 +324,7 @@ pub fn run<R: Residual>(
             end: End::Stopped(reason),
         });
     }
-    let mut ds = s.ds;
+    let mut ds = s.ds.min(s.ds_max);
     let cos_turn = s.max_turn.cos();
     let end = loop {
         if points.len() >= s.max_points {

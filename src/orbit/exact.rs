@@ -2,9 +2,10 @@
 //! from given initial conditions, continued in I_m at fixed f; their θm (and mean θ, the paper's
 //! θ0 of one-sided orbits) along the branch with its stability.
 
-use super::branch::{continue_orbit, Branch, BranchSettings, Direction};
+use super::branch::{continue_orbit, Branch, Direction};
 use super::error::OrbitError;
 use super::jumps::contains;
+use super::settings::ContinuationSettings;
 use super::shooting::{settle, shoot_least, MAX_PERIOD};
 use super::strobe::{Parameter, Strobe};
 use serde::{Deserialize, Serialize};
@@ -50,7 +51,7 @@ pub fn exact_curves(
     seeds: &[(f64, [f64; 2])],
     range: (f64, f64),
     transient: u64,
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> ExactCurves {
     let mut out: Vec<ExactCurve> = Vec::new();
     let mut failed = Vec::new();

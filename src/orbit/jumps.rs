@@ -13,13 +13,15 @@
 //! stable at the step after the jump. A sweep that sat on an orbit already unstable (a state within
 //! round-off of an unstable rest state stays there) is explained by the loss of stability behind it.
 
-use super::branch::{continue_orbit, BifurcationKind, Branch, BranchSettings, Direction};
+use super::branch::{continue_orbit, BifurcationKind, Branch, Direction};
 use super::error::OrbitError;
+use super::settings::ContinuationSettings;
 use super::shooting::{shoot, shoot_least, Orbit};
 use super::strobe::{Parameter, Strobe};
 use serde::{Deserialize, Serialize};
 
-/// One branch of a brute-force sweep, in the order it ran.
+/// One branch of a brute-force sweep, in the order it ran (`products::sweep::read` makes one
+/// from a computed sweep or a sweep folder).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SweepTrace {
     /// Its name (`up`, `down`).
@@ -32,24 +34,6 @@ pub struct SweepTrace {
     pub theta_m: Vec<f64>,
     /// The final state of each step (a stroboscopic point).
     pub final_state: Vec<[f64; 2]>,
-}
-
-impl SweepTrace {
-    /// The trace of branch `b` of a computed sweep (its steps in run order).
-    pub fn from_sweep(res: &crate::products::sweep::SweepResult, b: usize) -> Self {
-        let br = &res.branches[b];
-        SweepTrace {
-            name: br.name.to_string(),
-            values: br.order.iter().map(|&i| res.spec.values[i]).collect(),
-            period: br.order.iter().map(|&i| br.period[i]).collect(),
-            theta_m: br.order.iter().map(|&i| br.records[i].amplitude).collect(),
-            final_state: br
-                .order
-                .iter()
-                .map(|&i| br.records[i].final_state)
-                .collect(),
-        }
-    }
 }
 
 /// How a jump is explained.
@@ -136,7 +120,7 @@ fn orbit_at(
     axis: Parameter,
     trace: &SweepTrace,
     k: usize,
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Option<Orbit> {
     let p = trace.period[k];
     if p < 1 {
@@ -151,7 +135,7 @@ pub fn changes(
     base: &Strobe,
     axis: Parameter,
     trace: &SweepTrace,
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Vec<usize> {
     (1..trace.values.len())
         .filter(|&k| {
@@ -196,7 +180,7 @@ pub fn explain(
     trace: &SweepTrace,
     k: usize,
     range: (f64, f64),
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Jump, OrbitError> {
     let (from, to) = (trace.values[k - 1], trace.values[k]);
     let step = (to - from).abs();
@@ -314,7 +298,7 @@ pub fn explain_all(
     axis: Parameter,
     trace: &SweepTrace,
     range: (f64, f64),
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Vec<Jump>, OrbitError> {
     changes(base, axis, trace, s)
         .into_iter()
@@ -322,17 +306,15 @@ pub fn explain_all(
         .collect()
 }
 
-/// The distinct branches the sweep's stable segments lie on, each continued over `range` both
-/// ways: one seed per run of steps between changes (its middle step), skipping a seed whose orbit
-/// lies on a branch already computed.
-pub fn sweep_branches(
+/// One orbit per run of steps between the changes of each trace (Newton from its middle step's
+/// final state; runs whose middle step is not periodic or does not converge give none), in order.
+pub fn sweep_seeds(
     base: &Strobe,
     axis: Parameter,
     traces: &[SweepTrace],
-    range: (f64, f64),
-    s: &BranchSettings,
-) -> Vec<Result<Branch, OrbitError>> {
-    let mut out: Vec<Result<Branch, OrbitError>> = Vec::new();
+    s: &ContinuationSettings,
+) -> Vec<Orbit> {
+    let mut out = Vec::new();
     for trace in traces {
         let mut cuts = vec![0];
         cuts.extend(changes(base, axis, trace, s));
@@ -342,13 +324,27 @@ pub fn sweep_branches(
                 continue;
             }
             let mid = (w[0] + w[1] - 1) / 2;
-            let Some(orbit) = orbit_at(base, axis, trace, mid, s) else {
-                continue;
-            };
-            let known = out.iter().flatten().any(|b| contains(b, &orbit, &s.newton));
-            if !known {
-                out.push(continue_orbit(&orbit, axis, range, Direction::Both, s));
-            }
+            out.extend(orbit_at(base, axis, trace, mid, s));
+        }
+    }
+    out
+}
+
+/// The distinct branches the sweep's stable segments lie on, each continued over `range` both
+/// ways: one seed per run of steps between changes ([`sweep_seeds`]), skipping a seed whose orbit
+/// lies on a branch already computed.
+pub fn sweep_branches(
+    base: &Strobe,
+    axis: Parameter,
+    traces: &[SweepTrace],
+    range: (f64, f64),
+    s: &ContinuationSettings,
+) -> Vec<Result<Branch, OrbitError>> {
+    let mut out: Vec<Result<Branch, OrbitError>> = Vec::new();
+    for orbit in sweep_seeds(base, axis, traces, s) {
+        let known = out.iter().flatten().any(|b| contains(b, &orbit, &s.newton));
+        if !known {
+            out.push(continue_orbit(&orbit, axis, range, Direction::Both, s));
         }
     }
     out

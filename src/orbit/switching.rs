@@ -14,11 +14,12 @@
 
 use super::branch::{
     branch_of_run, continue_orbit, driver_settings, scale_of, Bifurcation, BifurcationKind, Branch,
-    BranchSettings, Direction, PeriodicOrbits,
+    Direction, PeriodicOrbits,
 };
 use super::continuation::{self, Residual};
 use super::error::OrbitError;
 use super::jumps::contains;
+use super::settings::ContinuationSettings;
 use super::shooting::Orbit;
 use super::strobe::Parameter;
 use nalgebra::{DVector, Vector3};
@@ -35,7 +36,7 @@ pub fn switch_at(
     parent: &Branch,
     at: &Bifurcation,
     range: (f64, f64),
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Branch, OrbitError> {
     let period = match at.kind {
         BifurcationKind::PeriodDoubling => 2 * parent.period,
@@ -150,7 +151,7 @@ fn switch_at_fixed_parameter(
     parent: &Branch,
     at: &Bifurcation,
     range: (f64, f64),
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Branch, OrbitError> {
     let period = 2 * parent.period;
     let v = at
@@ -234,7 +235,7 @@ pub fn cascade(
     range: (f64, f64),
     sign: f64,
     max_period: usize,
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Cascade, OrbitError> {
     let direction = if sign >= 0.0 {
         Direction::Up

@@ -11,7 +11,7 @@ use crate::io;
 use crate::job::PointRange;
 use crate::model::{CurrentKind, Params, TorqueModel};
 use crate::orbit::exact::{exact_curves, ExactCurve, ExactCurves, ExactPoint};
-use crate::orbit::{BranchSettings, OrbitError, Strobe};
+use crate::orbit::{ContinuationSettings, OrbitError, Strobe};
 use crate::render::plot::{write_png, Mark, XyFigure};
 use crate::trajectory::TrajectorySpec;
 use plotters::style::RGBColor;
@@ -82,7 +82,7 @@ pub fn exact(p: &Params, spec: &HbSpec) -> Result<ExactCurves, OrbitError> {
         &seeds,
         (lo, hi),
         s.transient,
-        &BranchSettings::default(),
+        &ContinuationSettings::default(),
     ))
 }
 

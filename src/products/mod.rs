@@ -5,10 +5,13 @@
 
 pub mod basin_metrics;
 pub mod basins;
+pub mod continuation;
+pub mod curves;
 pub mod driver;
 pub mod hb;
 pub mod map;
 pub mod multistability;
+pub mod orbit;
 pub mod overlay;
 pub mod paper;
 pub mod statics;

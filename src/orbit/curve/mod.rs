@@ -5,18 +5,16 @@
 //! - [`residual`]: (P^p(x) − x, φ(M)) in u = (θ, ω, f, I_m), N fixed;
 //! - [`codim2`]: the test functions of cusps, fold–flip points and strong resonances;
 //! - [`trace`]: one curve from a seed, both ways, to the box, a closed loop or a failure;
-//! - [`seeds`]: seeds from a `bifurcations.json` or a map's label boundaries, and merging;
-//! - [`inputs`]: reading those files; [`command`]: the request/result call of `magpend curves`;
-//!   [`outputs`]: curves.json, curves.csv, curves.png, meta.json.
+//! - [`sources`]: what seeds come from (a one-parameter run's points, a map's cells), as data;
+//! - [`seeds`]: seeds from those sources (a map's label boundaries located by continuation), and
+//!   whether a seed lies on a curve already traced.
 
 pub mod codim2;
-pub mod command;
-pub mod inputs;
-pub mod outputs;
 pub mod residual;
 pub mod seeds;
+pub mod sources;
 pub mod trace;
 
 pub use codim2::Codim2Kind;
-pub use command::{run_curves, CurvesRequest, CurvesResult, CurvesStart};
-pub use trace::{crossings, trace, Curve, CurvePoint, CurveSettings, ParamBox, Seed};
+pub use sources::{BifurcationEntry, BifurcationsFile, MapCells};
+pub use trace::{crossings, trace, Curve, CurvePoint, ParamBox, Seed};

@@ -2,12 +2,13 @@
 //! cells labelled p and 2p, or p and chaotic), located by continuing the p-cell's orbit in one
 //! parameter towards its neighbour's centre; and whether a seed lies on a curve already traced.
 
-use super::super::branch::{continue_orbit, BranchSettings, Direction};
+use super::super::branch::{continue_orbit, Direction};
 use super::super::error::OrbitError;
+use super::super::settings::ContinuationSettings;
 use super::super::shooting::shoot_least;
 use super::super::strobe::{Parameter, Strobe};
 use super::super::BifurcationKind;
-use super::inputs::{BifurcationsFile, MapCells};
+use super::sources::{BifurcationsFile, MapCells};
 use super::trace::{Curve, ParamBox, Seed};
 use crate::integrate::StepsPerPeriod;
 use crate::model::Current;
@@ -124,7 +125,7 @@ pub fn locate_pair(
     pair: &CellPair,
     n: StepsPerPeriod,
     kinds: &[BifurcationKind],
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Seed, OrbitError> {
     let (fa, ia) = centre(cells, pair.a);
     let (fb, ib) = centre(cells, pair.b);

@@ -8,7 +8,7 @@
 use super::super::continuation::{self, correct, Constraint, End, Run, Settings};
 use super::super::error::OrbitError;
 use super::super::floquet::{eigenvalues_of, Multiplier};
-use super::super::shooting::NewtonSettings;
+use super::super::settings::ContinuationSettings;
 use super::super::strobe::{Parameter, Strobe};
 use super::super::BifurcationKind;
 use super::codim2::{self, Codim2Kind};
@@ -16,49 +16,6 @@ use super::residual::{Closing, CodimOne, CurveAux, CLOSED, U_F, U_IM};
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::Ordering;
-
-/// Settings of a curve's continuation.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CurveSettings {
-    /// Newton's settings (tolerance of the corrector; least-period check).
-    pub newton: NewtonSettings,
-    /// First step (scaled arclength: θ in rad, ω in units of 2πf rad/s at the seed, f in Hz,
-    /// I_m in A).
-    pub ds: f64,
-    /// Smallest step: below it the curve ends (the orbit stops converging).
-    pub ds_min: f64,
-    /// Largest step.
-    pub ds_max: f64,
-    /// Most points per direction.
-    pub max_points: usize,
-    /// Most corrector iterations.
-    pub max_newton: usize,
-    /// Corrector iterations the step control aims at.
-    pub target_newton: usize,
-    /// Largest turn of the tangent per step, rad.
-    pub max_turn: f64,
-    /// Codimension-two points are located to this in f (Hz) and I_m (A).
-    pub locate_tol: f64,
-    /// Most corrector solves per located point.
-    pub max_locate: usize,
-}
-
-impl Default for CurveSettings {
-    fn default() -> Self {
-        CurveSettings {
-            newton: NewtonSettings::default(),
-            ds: 0.005,
-            ds_min: 1e-6,
-            ds_max: 0.02,
-            max_points: 1000,
-            max_newton: 8,
-            target_newton: 4,
-            max_turn: 0.3,
-            locate_tol: 1e-8,
-            max_locate: 60,
-        }
-    }
-}
 
 /// The rectangle of the (f, I_m) plane a curve stays in.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -184,22 +141,13 @@ pub struct Curve {
     pub steps: u64,
 }
 
-fn driver_settings(problem: &CodimOne, bx: &ParamBox, s: &CurveSettings) -> Settings {
+fn driver_settings(problem: &CodimOne, bx: &ParamBox, s: &ContinuationSettings) -> Settings {
     let free = (f64::NEG_INFINITY, f64::INFINITY);
-    Settings {
-        ds: s.ds,
-        ds_min: s.ds_min,
-        ds_max: s.ds_max,
-        max_points: s.max_points,
-        tol: s.newton.tol,
-        max_newton: s.max_newton,
-        target_newton: s.target_newton,
-        max_turn: s.max_turn,
-        scale: problem.scale.to_vec(),
-        bounds: vec![free, free, bx.f, bx.im],
-        locate_tol: vec![f64::INFINITY, f64::INFINITY, s.locate_tol, s.locate_tol],
-        max_locate: s.max_locate,
-    }
+    s.driver(
+        problem.scale.to_vec(),
+        vec![free, free, bx.f, bx.im],
+        &[false, false, true, true],
+    )
 }
 
 fn to_point(p: &continuation::Point<CurveAux>, s: f64) -> CurvePoint {
@@ -271,7 +219,7 @@ fn start_of(seed: &Seed) -> DVector<f64> {
 }
 
 /// Traces the curve through `seed` in `bx` (see the module documentation); the curve's id is 0.
-pub fn trace(seed: &Seed, bx: &ParamBox, s: &CurveSettings) -> Result<Curve, OrbitError> {
+pub fn trace(seed: &Seed, bx: &ParamBox, s: &ContinuationSettings) -> Result<Curve, OrbitError> {
     bx.validate()?;
     if !bx.contains(seed.map.f, seed.map.current.amplitude) {
         return Err(OrbitError::Invalid(format!(
@@ -370,7 +318,7 @@ pub fn crossings(
     curve: &Curve,
     axis: Parameter,
     value: f64,
-    s: &CurveSettings,
+    s: &ContinuationSettings,
 ) -> Vec<Result<CurvePoint, OrbitError>> {
     let problem = match CodimOne::new(
         curve.map.clone(),

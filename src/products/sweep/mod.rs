@@ -23,9 +23,11 @@
 
 mod compute;
 mod outputs;
+mod read;
 
 pub use compute::{compute, continuation};
 pub use outputs::{branch_color, write_outputs};
+pub use read::{read_sweep, trace_of, SweepDir};
 
 use crate::engine::{Engine, Progress};
 use crate::job::{Instance, Job, Plan, Record};

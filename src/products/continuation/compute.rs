@@ -1,55 +1,17 @@
-//! The library calls behind `magpend orbit` and `magpend continue`: each takes a request and
-//! returns a result for the command line to print and write.
+//! The computation of a continuation: the starts' branches, branch switching at their period
+//! doublings and branch points (breadth first), a sweep's jumps explained, and the cascade of
+//! doublings from the first branch; progress one unit per branch, the stop asked between them.
 
-use super::branch::{continue_orbit, BifurcationKind, Branch, BranchSettings, Direction};
-use super::error::OrbitError;
-use super::jumps::{contains, explain_all, sweep_branches, Jump, SweepTrace};
-use super::shooting::{settle, shoot, NewtonSettings, Orbit};
-use super::strobe::{Parameter, Strobe};
-use super::switching::{orbit_at_start, switch_at, Doubling};
+use super::super::driver::ProductError;
+use super::super::orbit::{find_orbit, OrbitStart};
+use crate::observe::Observer;
+use crate::orbit::jumps::{contains, explain_all, sweep_seeds, Jump, SweepTrace};
+use crate::orbit::shooting::{shoot, Orbit};
+use crate::orbit::switching::{orbit_at_start, switch_at, Doubling};
+use crate::orbit::{
+    continue_orbit, BifurcationKind, Branch, ContinuationSettings, Direction, Parameter, Strobe,
+};
 use serde::{Deserialize, Serialize};
-
-/// Where an orbit search starts.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum OrbitStart {
-    /// An initial condition run for `transient` periods, then the period seen (or the given one).
-    Ic {
-        /// (θ0, ω0), rad and rad/s.
-        ic: [f64; 2],
-        /// Transient periods.
-        transient: u64,
-    },
-    /// A point taken as a Poincaré point of the orbit (the period must be given).
-    Guess([f64; 2]),
-}
-
-/// The largest period detected after a transient when none is given.
-pub const DETECT_MAX_PERIOD: usize = 16;
-
-/// The orbit of `map` from `start` with period `period` (detected after the transient when
-/// `None`), by Newton–shooting with the least-period check.
-pub fn find_orbit(
-    map: &Strobe,
-    start: &OrbitStart,
-    period: Option<usize>,
-    s: &NewtonSettings,
-) -> Result<Orbit, OrbitError> {
-    let (x, p) = match start {
-        OrbitStart::Ic { ic, transient } => {
-            settle(map, *ic, *transient, period, DETECT_MAX_PERIOD)?
-        }
-        OrbitStart::Guess(x) => {
-            let p = period.ok_or_else(|| {
-                OrbitError::Invalid(
-                    "a guessed point needs its period: no transient runs to detect it".into(),
-                )
-            })?;
-            (*x, p)
-        }
-    };
-    shoot(map, x, p, s)
-}
 
 /// Where a continuation starts.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,7 +50,19 @@ pub struct ContinueRequest {
     /// A sweep whose jumps are to be explained.
     pub jumps_of: Vec<SweepTrace>,
     /// Driver settings.
-    pub settings: BranchSettings,
+    pub settings: ContinuationSettings,
+}
+
+impl ContinueRequest {
+    /// The RK4 step at the two ends of the range, s (N fixed along the run).
+    pub fn dt_range(&self) -> (f64, f64) {
+        let n = self.map.n;
+        let dt = |v: f64| match self.axis {
+            Parameter::F => n.step(v),
+            Parameter::Im => n.step(self.map.f),
+        };
+        (dt(self.range.0), dt(self.range.1))
+    }
 }
 
 /// A branch of a continuation run and where it came from.
@@ -123,14 +97,19 @@ pub struct ContinueResult {
 /// Most branches one run switches to.
 pub const MAX_SWITCHED: usize = 64;
 
-/// Runs a continuation request.
-pub fn run_continue(req: &ContinueRequest) -> Result<ContinueResult, OrbitError> {
+/// Runs a continuation request: one unit of progress per branch start (and per sweep traced for
+/// its jumps), with `observer.stop_requested()` asked before each; a stop is
+/// [`ProductError::Interrupted`] (nothing is kept: a continuation is computed in memory).
+pub fn run_continue(
+    req: &ContinueRequest,
+    observer: &dyn Observer,
+) -> Result<ContinueResult, ProductError> {
     let s = &req.settings;
     let (lo, hi) = req.range;
     if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less)
         || (req.axis == Parameter::F && lo <= 0.0)
     {
-        return Err(OrbitError::Invalid(format!(
+        return Err(ProductError::invalid(format!(
             "{} range {lo}..{hi} is invalid: expected MIN < MAX{}",
             req.axis.name(),
             if req.axis == Parameter::F {
@@ -142,16 +121,24 @@ pub fn run_continue(req: &ContinueRequest) -> Result<ContinueResult, OrbitError>
     }
     let mut failed = Vec::new();
     let mut branches: Vec<BranchRecord> = Vec::new();
-    let mut push = |b: Result<Branch, OrbitError>, failed: &mut Vec<String>| match b {
-        Ok(branch) => branches.push(BranchRecord {
-            parent: None,
-            born_at: None,
-            branch,
-        }),
-        Err(e) => failed.push(e.to_string()),
+    let stop = |done: usize, total: usize| -> Result<(), ProductError> {
+        if observer.stop_requested() {
+            return Err(ProductError::Interrupted {
+                done,
+                total,
+                unit: "branches",
+            });
+        }
+        Ok(())
+    };
+    let record = |branch| BranchRecord {
+        parent: None,
+        born_at: None,
+        branch,
     };
     match &req.start {
         ContinueStart::Orbit(o) => {
+            stop(0, 1)?;
             let v = o.map.get(req.axis);
             let at = req.map.with(req.axis, v);
             let orbit = if at.n == o.map.n && at == o.map {
@@ -159,27 +146,41 @@ pub fn run_continue(req: &ContinueRequest) -> Result<ContinueResult, OrbitError>
             } else {
                 shoot(&at, o.points[0], o.period, &s.newton)?
             };
-            push(
-                continue_orbit(&orbit, req.axis, req.range, req.direction, s),
-                &mut failed,
-            );
+            match continue_orbit(&orbit, req.axis, req.range, req.direction, s) {
+                Ok(b) => branches.push(record(b)),
+                Err(e) => failed.push(e.to_string()),
+            }
+            observer.done(1, 0);
         }
         ContinueStart::Search { at, start, period } => {
+            stop(0, 1)?;
             let map = req.map.with(req.axis, *at);
             let orbit = find_orbit(&map, start, *period, &s.newton)?;
-            push(
-                continue_orbit(&orbit, req.axis, req.range, req.direction, s),
-                &mut failed,
-            );
+            match continue_orbit(&orbit, req.axis, req.range, req.direction, s) {
+                Ok(b) => branches.push(record(b)),
+                Err(e) => failed.push(e.to_string()),
+            }
+            observer.done(1, 0);
         }
         ContinueStart::Sweep(traces) => {
-            for b in sweep_branches(&req.map, req.axis, traces, req.range, s) {
-                push(b, &mut failed);
+            let seeds = sweep_seeds(&req.map, req.axis, traces, s);
+            for (k, orbit) in seeds.iter().enumerate() {
+                stop(k, seeds.len())?;
+                let known = branches
+                    .iter()
+                    .any(|r| contains(&r.branch, orbit, &s.newton));
+                if !known {
+                    match continue_orbit(orbit, req.axis, req.range, Direction::Both, s) {
+                        Ok(b) => branches.push(record(b)),
+                        Err(e) => failed.push(e.to_string()),
+                    }
+                }
+                observer.done(1, 0);
             }
         }
     }
     if branches.is_empty() {
-        return Err(OrbitError::Invalid(format!(
+        return Err(ProductError::invalid(format!(
             "no branch could be continued: {}",
             failed.join("; ")
         )));
@@ -187,41 +188,42 @@ pub fn run_continue(req: &ContinueRequest) -> Result<ContinueResult, OrbitError>
     // Branch switching at period doublings, breadth first.
     let mut next = 0;
     while req.switch_up_to > 0 && next < branches.len() && branches.len() < MAX_SWITCHED {
+        stop(next, branches.len())?;
         let parent = branches[next].branch.clone();
-        {
-            for pd in parent.bifurcations.iter().filter(|b| {
-                b.note.is_none()
-                    && match b.kind {
-                        BifurcationKind::PeriodDoubling => 2 * parent.period <= req.switch_up_to,
-                        BifurcationKind::BranchPoint => true,
-                        _ => false,
-                    }
-            }) {
-                match switch_at(&parent, pd, req.range, s) {
-                    Ok(child) => {
-                        let start = orbit_at_start(&child);
-                        let known = branches
-                            .iter()
-                            .any(|r| contains(&r.branch, &start, &s.newton));
-                        if !known && branches.len() < MAX_SWITCHED {
-                            branches.push(BranchRecord {
-                                parent: Some(next),
-                                born_at: Some(pd.parameter),
-                                branch: child,
-                            });
-                        }
-                    }
-                    Err(e) => failed.push(format!(
-                        "switch at the period doubling {} of branch {next}: {e}",
-                        pd.parameter
-                    )),
+        for pd in parent.bifurcations.iter().filter(|b| {
+            b.note.is_none()
+                && match b.kind {
+                    BifurcationKind::PeriodDoubling => 2 * parent.period <= req.switch_up_to,
+                    BifurcationKind::BranchPoint => true,
+                    _ => false,
                 }
+        }) {
+            match switch_at(&parent, pd, req.range, s) {
+                Ok(child) => {
+                    let start = orbit_at_start(&child);
+                    let known = branches
+                        .iter()
+                        .any(|r| contains(&r.branch, &start, &s.newton));
+                    if !known && branches.len() < MAX_SWITCHED {
+                        branches.push(BranchRecord {
+                            parent: Some(next),
+                            born_at: Some(pd.parameter),
+                            branch: child,
+                        });
+                        observer.done(1, 0);
+                    }
+                }
+                Err(e) => failed.push(format!(
+                    "switch at the period doubling {} of branch {next}: {e}",
+                    pd.parameter
+                )),
             }
         }
         next += 1;
     }
     let mut jumps = Vec::new();
-    for t in &req.jumps_of {
+    for (k, t) in req.jumps_of.iter().enumerate() {
+        stop(k, req.jumps_of.len())?;
         jumps.extend(explain_all(&req.map, req.axis, t, req.range, s)?);
     }
     let doublings = cascade_of(&branches);
@@ -229,18 +231,13 @@ pub fn run_continue(req: &ContinueRequest) -> Result<ContinueResult, OrbitError>
         .windows(3)
         .map(|w| (w[1].parameter - w[0].parameter) / (w[2].parameter - w[1].parameter))
         .collect();
-    let n = req.map.n;
-    let dt = |v: f64| match req.axis {
-        Parameter::F => n.step(v),
-        Parameter::Im => n.step(req.map.f),
-    };
     Ok(ContinueResult {
         branches,
         failed,
         jumps,
         doublings,
         ratios,
-        dt_range: (dt(lo), dt(hi)),
+        dt_range: req.dt_range(),
     })
 }
 

@@ -3,18 +3,93 @@
 //! `curves.csv` (one row per point), `curves.png` (the curves alone in the (f, I_m) plane) and
 //! `meta.json` (the settings and results without the points).
 
-use super::super::outputs::period_color;
-use super::super::BifurcationKind;
-use super::codim2::{CHECKED, NOT_CHECKED};
-use super::command::CurvesResult;
-use super::trace::Curve;
+use super::super::orbit::period_color;
+use super::compute::{BoxSteps, CurvesRequest, CurvesResult};
 use crate::io;
 use crate::model::Params;
+use crate::orbit::curve::codim2::{CHECKED, NOT_CHECKED};
+use crate::orbit::curve::Curve;
+use crate::orbit::{BifurcationKind, ContinuationSettings};
 use crate::render::plot::{write_png, Mark, XyFigure};
 use anyhow::Result;
 use plotters::style::RGBColor;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// How N is chosen along the curves (recorded in `curves.json`).
+pub const STEPS_RULE: &str = "N fixed along every curve: the step rule at the box's lowest f (dt <= dt_max everywhere in the box)";
+
+/// The box of a run as recorded under `settings`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BoxRecord {
+    /// f range, Hz.
+    #[serde(rename = "f_Hz")]
+    pub f_hz: [f64; 2],
+    /// I_m range, A.
+    #[serde(rename = "im_A")]
+    pub im_a: [f64; 2],
+}
+
+/// Every setting of a `curves` run, as `curves.json` and `meta.json` record it under `settings`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurvesSettings {
+    /// The `bifurcations.json` the seeds come from, if any.
+    pub from: Option<PathBuf>,
+    /// The map folder the seeds come from, if any.
+    pub seed_from: Option<PathBuf>,
+    /// The kinds of curve traced.
+    pub kinds: Vec<BifurcationKind>,
+    /// The box the curves stay in.
+    #[serde(rename = "box")]
+    pub bx: BoxRecord,
+    /// Whether the box was given (else the default of the source).
+    pub box_given: bool,
+    /// Most curves traced.
+    pub max_curves: usize,
+    /// The continuation's settings.
+    pub curve_settings: ContinuationSettings,
+    /// N, fixed along every curve.
+    pub steps_per_period: u32,
+    /// Largest RK4 step, s.
+    pub dt_max_s: f64,
+    /// Least steps per period.
+    pub min_steps: u32,
+    /// How N was chosen ([`STEPS_RULE`]).
+    pub steps_rule: String,
+}
+
+/// The settings of `req` as recorded, with its box, N and step rule (`steps`, from
+/// [`super::steps_of`]); `from` and `seed_from` name the source.
+pub fn settings_of(
+    req: &CurvesRequest,
+    steps: BoxSteps,
+    from: Option<PathBuf>,
+    seed_from: Option<PathBuf>,
+) -> CurvesSettings {
+    let BoxSteps {
+        bx,
+        n,
+        dt_max,
+        min_steps,
+    } = steps;
+    CurvesSettings {
+        from,
+        seed_from,
+        kinds: req.kinds.clone(),
+        bx: BoxRecord {
+            f_hz: [bx.f.0, bx.f.1],
+            im_a: [bx.im.0, bx.im.1],
+        },
+        box_given: req.bx.is_some(),
+        max_curves: req.max_curves,
+        curve_settings: req.settings,
+        steps_per_period: n.get(),
+        dt_max_s: dt_max,
+        min_steps,
+        steps_rule: STEPS_RULE.to_string(),
+    }
+}
 
 /// The line style of a curve kind in `curves.png`.
 pub fn kind_mark(kind: BifurcationKind) -> Mark {
@@ -41,18 +116,9 @@ fn curve_json(c: &Curve) -> Value {
     })
 }
 
-/// The `settings` and `results` blocks of a run: `settings` (an object: the caller's inputs) is
-/// extended with the result's box, N and step rule.
-fn blocks(res: &CurvesResult, settings: &Value, wall_s: f64) -> (Value, Value) {
-    let mut all = json!({
-        "box": {"f_Hz": [res.bx.f.0, res.bx.f.1], "im_A": [res.bx.im.0, res.bx.im.1]},
-        "steps_per_period": res.n.get(),
-        "dt_max_s": res.dt_max,
-        "min_steps": res.min_steps,
-        "steps_rule": "N fixed along every curve: the step rule at the box's lowest f (dt <= dt_max everywhere in the box)",
-    });
-    io::sidecar::extend(&mut all, settings);
-    let results = json!({
+/// The `results` block of a run.
+fn results_block(res: &CurvesResult, wall_s: f64) -> Value {
+    json!({
         "wall_time_s": wall_s,
         "curves": res.curves.len(),
         "points": res.curves.iter().map(|c| c.points.len()).sum::<usize>(),
@@ -65,8 +131,7 @@ fn blocks(res: &CurvesResult, settings: &Value, wall_s: f64) -> (Value, Value) {
             "started_a_curve": p.traced,
             "no_seed": p.failed,
         })),
-    });
-    (all, results)
+    })
 }
 
 /// Writes `curves.json`, `curves.csv`, `curves.png` and `meta.json` into `dir`.
@@ -75,10 +140,11 @@ pub fn write_curves(
     params: &Params,
     res: &CurvesResult,
     title: &str,
-    settings: Value,
+    settings: &CurvesSettings,
     wall_s: f64,
 ) -> Result<()> {
-    let (all, results) = blocks(res, &settings, wall_s);
+    let all = json!(settings);
+    let results = results_block(res, wall_s);
     let names =
         |l: &[(&'static str, &'static str)]| l.iter().map(|(n, _)| *n).collect::<Vec<&str>>();
     let notes: serde_json::Map<String, Value> = CHECKED

@@ -1,16 +1,18 @@
-//! The library call behind `magpend curves`: a request (where the seeds come from, the kinds, the
-//! box, N's step rule, the continuation settings) and its result (the curves, the seeds merged
-//! into them, what was skipped and why).
+//! The computation of `curves`: a request (where the seeds come from, the kinds, the box, N's
+//! step rule, the continuation settings) and its result (the curves, the seeds merged into them,
+//! what was skipped and why); one unit of progress per seed (a file's point or a map's boundary
+//! pair), the stop asked between them.
 
-use super::super::branch::BranchSettings;
-use super::super::error::OrbitError;
-use super::super::BifurcationKind;
-use super::inputs::{BifurcationsFile, MapCells};
-use super::seeds::{boundary_pairs, crosses_pair, locate_pair, on_curve, seeds_of_file};
-use super::trace::{trace, Curve, CurveSettings, ParamBox, Seed, SeedRecord};
-use crate::integrate::clock::{DEFAULT_DT_MAX, DEFAULT_MIN_STEPS};
+use super::super::driver::ProductError;
+use super::super::orbit::cost;
 use crate::integrate::StepsPerPeriod;
 use crate::observe::{Event, Observer};
+use crate::orbit::curve::seeds::{
+    boundary_pairs, crosses_pair, locate_pair, on_curve, seeds_of_file,
+};
+use crate::orbit::curve::trace::SeedRecord;
+use crate::orbit::curve::{trace, BifurcationsFile, Curve, MapCells, ParamBox, Seed};
+use crate::orbit::{BifurcationKind, ContinuationSettings, OrbitError};
 use std::collections::BTreeMap;
 
 /// Where the seeds come from.
@@ -31,12 +33,12 @@ pub struct CurvesRequest {
     pub kinds: Vec<BifurcationKind>,
     /// The box (`None`: [`default_box`]).
     pub bx: Option<ParamBox>,
-    /// Largest RK4 step, s (`None`: the source's, else the default).
+    /// Largest RK4 step, s (`None`: the source's).
     pub dt_max: Option<f64>,
-    /// Least steps per period (`None`: the source's, else the default).
+    /// Least steps per period (`None`: the source's).
     pub min_steps: Option<u32>,
     /// The continuation's settings.
-    pub settings: CurveSettings,
+    pub settings: ContinuationSettings,
     /// Most curves traced.
     pub max_curves: usize,
 }
@@ -110,7 +112,7 @@ struct Traced<'a> {
     curves: Vec<Curve>,
     skipped: Vec<String>,
     bx: ParamBox,
-    settings: &'a CurveSettings,
+    settings: &'a ContinuationSettings,
     max_curves: usize,
     observer: &'a dyn Observer,
 }
@@ -180,31 +182,78 @@ impl Traced<'_> {
     }
 }
 
-/// Runs a `curves` request; progress is one unit per seed (a file's point or a map's boundary
-/// pair), the curves traced are reported as events.
-pub fn run_curves(
-    req: &CurvesRequest,
-    observer: &dyn Observer,
-) -> Result<CurvesResult, OrbitError> {
+/// Most points a map's boundary pair is located with (one direction, towards the other cell).
+pub const LOCATE_POINTS: usize = 200;
+
+/// The box a run's curves stay in, and N (fixed along every curve) with the step rule it
+/// came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxSteps {
+    /// The box.
+    pub bx: ParamBox,
+    /// Steps per period: the step rule at the box's lowest f.
+    pub n: StepsPerPeriod,
+    /// The largest RK4 step of the rule, s.
+    pub dt_max: f64,
+    /// The least steps per period of the rule.
+    pub min_steps: u32,
+}
+
+/// The box, N and its step rule of a request: the box given or [`default_box`], the step rule
+/// of the request, else of the source, at the box's lowest f; refused when
+/// no kind is asked for, the box is not physical or N does not fit the step counter.
+pub fn steps_of(req: &CurvesRequest) -> Result<BoxSteps, ProductError> {
     if req.kinds.is_empty() {
-        return Err(OrbitError::Invalid(
-            "no kind of curve asked for: expected fold, pd, ns or all".into(),
+        return Err(ProductError::invalid(
+            "no kind of curve asked for: expected fold, pd, ns or all",
         ));
     }
     let bx = req.bx.unwrap_or_else(|| default_box(&req.start));
     bx.validate()?;
     let (src_dt, src_min) = match &req.start {
         CurvesStart::Bifurcations(b) => (b.dt_max, b.min_steps),
-        CurvesStart::Map(m) => (Some(m.dt_max), Some(m.min_steps)),
+        CurvesStart::Map(m) => (m.dt_max, m.min_steps),
     };
-    let dt_max = req.dt_max.or(src_dt).unwrap_or(DEFAULT_DT_MAX);
-    let min_steps = req.min_steps.or(src_min).unwrap_or(DEFAULT_MIN_STEPS);
+    let dt_max = req.dt_max.unwrap_or(src_dt);
+    let min_steps = req.min_steps.unwrap_or(src_min);
     if !(dt_max.is_finite() && dt_max > 0.0) {
-        return Err(OrbitError::Invalid(format!(
+        return Err(ProductError::invalid(format!(
             "dt_max {dt_max} s is invalid: expected a step > 0"
         )));
     }
-    let n = StepsPerPeriod::for_frequency(bx.f.0, dt_max, min_steps);
+    let n = cost::steps_per_period(bx.f.0, dt_max, min_steps)?;
+    Ok(BoxSteps {
+        bx,
+        n,
+        dt_max,
+        min_steps,
+    })
+}
+
+/// The settings of a map's boundary pair's location: the request's Newton settings, at most
+/// [`LOCATE_POINTS`] points.
+pub fn locate_settings(settings: &ContinuationSettings) -> ContinuationSettings {
+    ContinuationSettings {
+        newton: settings.newton,
+        max_points: LOCATE_POINTS,
+        ..ContinuationSettings::default()
+    }
+}
+
+/// Runs a `curves` request; progress is one unit per seed (a file's point or a map's boundary
+/// pair), the curves traced are reported as events; `observer.stop_requested()` is asked before
+/// each seed (a stop is [`ProductError::Interrupted`]: nothing is kept, a run is computed in
+/// memory).
+pub fn run_curves(
+    req: &CurvesRequest,
+    observer: &dyn Observer,
+) -> Result<CurvesResult, ProductError> {
+    let BoxSteps {
+        bx,
+        n,
+        dt_max,
+        min_steps,
+    } = steps_of(req)?;
     let mut t = Traced {
         curves: Vec::new(),
         skipped: Vec::new(),
@@ -214,11 +263,22 @@ pub fn run_curves(
         observer,
     };
     let mut pairs = None;
+    let stop = |done: usize, total: usize| -> Result<(), ProductError> {
+        if observer.stop_requested() {
+            return Err(ProductError::Interrupted {
+                done,
+                total,
+                unit: "seeds",
+            });
+        }
+        Ok(())
+    };
     match &req.start {
         CurvesStart::Bifurcations(file) => {
             let (seeds, skipped) = seeds_of_file(file, &req.kinds, &bx, n);
             t.skipped.extend(skipped);
-            for seed in &seeds {
+            for (k, seed) in seeds.iter().enumerate() {
+                stop(k, seeds.len())?;
                 let before = t.steps();
                 t.take(seed);
                 observer.done(1, t.steps() - before);
@@ -230,12 +290,9 @@ pub fn run_curves(
                 total: list.len(),
                 ..PairCounts::default()
             };
-            let branch = BranchSettings {
-                newton: req.settings.newton,
-                max_points: 200,
-                ..BranchSettings::default()
-            };
-            for pair in &list {
+            let branch = locate_settings(&req.settings);
+            for (k, pair) in list.iter().enumerate() {
+                stop(k, list.len())?;
                 let before = t.steps();
                 let crossed = t.curves.iter_mut().find(|c| {
                     c.period == pair.labels[0] as usize
