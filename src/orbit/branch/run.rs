@@ -115,7 +115,7 @@ pub fn branch_of_run(
 }
 
 /// Continues `orbit` in `axis` over `range` (`orbit.map.n` is kept: for f, use
-/// [`steps_for_range`]) in `direction`; both directions are joined into one branch ordered by
+/// [`super::steps_for_range`]) in `direction`; both directions are joined into one branch ordered by
 /// arclength, the downward part first.
 pub fn continue_orbit(
     orbit: &Orbit,

@@ -4,7 +4,7 @@
 //!
 //! - [`residual`]: (P^p(x) − x, φ(M)) in u = (θ, ω, f, I_m), N fixed;
 //! - [`codim2`]: the test functions of cusps, fold–flip points and strong resonances;
-//! - [`trace`]: one curve from a seed, both ways, to the box, a closed loop or a failure;
+//! - [`trace`](mod@trace): one curve from a seed, both ways, to the box, a closed loop or a failure;
 //! - [`sources`]: what seeds come from (a one-parameter run's points, a map's cells), as data;
 //! - [`seeds`]: seeds from those sources (a map's label boundaries located by continuation), and
 //!   whether a seed lies on a curve already traced.

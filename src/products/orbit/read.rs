@@ -31,7 +31,7 @@ pub fn validate_orbit(o: &Orbit) -> Result<(), String> {
         return Err(format!("Poincaré point ({}, {}) is not finite", p[0], p[1]));
     }
     let n = o.map.n.get();
-    if n < 2 || n % 2 != 0 {
+    if n < 2 || !n.is_multiple_of(2) {
         return Err(format!(
             "steps per period n = {n} is invalid: expected an even count >= 2"
         ));
