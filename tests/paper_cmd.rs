@@ -1,6 +1,7 @@
 //! `magpend paper --quick` writes every figure it lists, a caption file per figure and an index page
-//! that references them (the paper's figures 2–8, 16, 17, 19, 20), and each figure shows data: the
-//! coloured curves of a plot spread over its plot area, the palette's colours covering a map.
+//! that references them (the paper's figures 2–8, 16, 17, 19, 20, and 22–25 from the synthetic demo
+//! experiment), and each figure shows data: the coloured curves of a plot spread over its plot
+//! area, the palette's colours covering a map.
 
 use magpend::render::palette;
 use std::process::Command;
@@ -105,6 +106,10 @@ fn paper_quick_writes_every_listed_figure_and_the_index() {
         "fig17",
         "fig19",
         "fig20",
+        "fig22",
+        "fig23",
+        "fig24",
+        "fig25",
     ];
     for fig in figures {
         let caption = std::fs::read_to_string(dir.path().join(format!("{fig}.txt"))).unwrap();
