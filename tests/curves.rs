@@ -1,4 +1,4 @@
-//! Bifurcation curves in the (f, I_m) plane (issue 13; the 3.2 Hz doublings and folds of section
+//! Bifurcation curves in the (f, I_m) plane (the 3.2 Hz doublings and folds of section
 //! 3.2, Fig 23): the same curve reached from a point found along I_m and from one found along f,
 //! the mirror symmetry of one-sided orbits, independence of the step, codimension-two test
 //! functions.
@@ -109,7 +109,7 @@ fn of_kind(list: &[Bifurcation], kind: BifurcationKind) -> Vec<&Bifurcation> {
 /// from the points found along f at I_m = 0.3 A: the same curve reached from two directions
 /// agrees to 1e-6 A (it does to ~1e-9).
 #[test]
-fn issue13_curves_from_f_seeds_pass_through_the_im_points_at_3_2_hz() {
+fn curves_from_f_seeds_pass_through_the_im_points_at_3_2_hz() {
     let n = steps(2.5e-4);
     let along_im = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
     let along_f = bifurcations(ONE_SIDED, Parameter::F, 0.3, (3.0, 3.4), n);
@@ -157,7 +157,7 @@ fn issue13_curves_from_f_seeds_pass_through_the_im_points_at_3_2_hz() {
 /// and of its mirror image, each seeded from its own continuation along I_m, coincide in
 /// (f, I_m) with mirrored states.
 #[test]
-fn issue13_mirror_one_sided_orbits_have_the_same_curves() {
+fn mirror_one_sided_orbits_have_the_same_curves() {
     let n = steps(2.5e-4);
     let mirror = [-ONE_SIDED[0], -ONE_SIDED[1]];
     let pd = |guess| {
@@ -181,7 +181,7 @@ fn issue13_mirror_one_sided_orbits_have_the_same_curves() {
 /// The curves do not depend on the step (1e-6 A when dt_max is halved, N doubled): they are
 /// properties of the system, not of a map's grid or transients.
 #[test]
-fn issue13_curves_unchanged_when_dt_max_is_halved() {
+fn curves_unchanged_when_dt_max_is_halved() {
     let (n1, n2) = (steps(2.5e-4), steps(1.25e-4));
     assert_eq!(2 * n1.get(), n2.get());
     let list = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n1);
@@ -274,12 +274,12 @@ fn nearest(mu: &[(f64, f64); 2], target: f64) -> f64 {
 /// variational equations within 1e-6 of the critical one (the other critical value far from
 /// both) and one from differences of P^p within 1e-3. Measured (this machine, 2026-12-18), on
 /// 86 points: |μ ∓ 1| ≤ 8.0e-11 from the variational equations and ≤ 1.1e-4 by differences,
-/// |P^p(x) − x| ≤ 4.3e-12. The bars: 1e-6, the issue's, 10⁴ times the measured and 25 times below
+/// |P^p(x) − x| ≤ 4.3e-12. The bars: 1e-6 (asked of the tracer), 10⁴ times the measured and 25 times below
 /// the smallest move of the critical multiplier at a point 1e-4 Hz off its curve (2.6e-5, up to
 /// 9.6e-2); 1e-3 by differences, 9 times the measured; 1e-9 for the residual, over 200 times
 /// the measured.
 #[test]
-fn issue13_traced_points_have_the_critical_multiplier() {
+fn traced_points_have_the_critical_multiplier() {
     let n = steps(2.5e-4);
     let list = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
     let (mut worst_mu, mut worst_fd, mut worst_residual, mut points) = (0.0f64, 0.0f64, 0.0f64, 0);
@@ -335,7 +335,7 @@ fn issue13_traced_points_have_the_critical_multiplier() {
 /// 3.2 Hz, the one found along f at 0.3 A on the same curve, and the mirror image of the first
 /// traces one curve with three seeds (the second merged, the third merged as the mirror).
 #[test]
-fn issue13_seeds_on_one_curve_are_merged() {
+fn seeds_on_one_curve_are_merged() {
     let n = steps(2.5e-4);
     let along_im = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
     let along_f = bifurcations(ONE_SIDED, Parameter::F, 0.3, (3.0, 3.4), n);

@@ -1,4 +1,4 @@
-//! `magpend curves` (issue 13): from `continue`'s bifurcations.json and from a small map, the
+//! `magpend curves`: from `continue`'s bifurcations.json and from a small map, the
 //! outputs (curves.json as the overlay reads it, curves.csv, curves.png, meta.json) and one-line
 //! errors.
 
@@ -90,7 +90,7 @@ fn points(v: &Value) -> usize {
 /// `continue` along I_m at 3.2 Hz finds the one-sided orbit's fold and two doublings; `curves
 /// --from` traces the three curves through them across a small box.
 #[test]
-fn issue13_curves_from_continue_bifurcations() {
+fn curves_from_continue_bifurcations() {
     let dir = tempfile::tempdir().unwrap();
     let c = dir.path().join("c");
     magpend()
@@ -173,7 +173,7 @@ fn issue13_curves_from_continue_bifurcations() {
 /// one-sided orbit is traced from the boundary's cells, and the pairs it crosses are not located
 /// again; the box is the map's extent.
 #[test]
-fn issue13_curves_seed_from_a_small_map() {
+fn curves_seed_from_a_small_map() {
     let dir = tempfile::tempdir().unwrap();
     let m = dir.path().join("m");
     magpend()
@@ -224,7 +224,7 @@ fn issue13_curves_seed_from_a_small_map() {
 
 /// Bad input: one line naming the value and what was expected, non-zero exit, nothing written.
 #[test]
-fn issue13_curves_bad_input_errors() {
+fn curves_bad_input_errors() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let cases: Vec<(Vec<String>, &str)> = vec![
@@ -420,4 +420,45 @@ fn curves_refuse_costs_and_malformed_seed_files_before_writing() {
         assert!(err.contains(expected), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
+}
+
+/// A seed skipped for lying outside the box is listed with its values written short, on stdout
+/// and in meta.json: a doubling at f = 1e308 Hz reads `f = 1e308 Hz`, not 309 digits.
+#[test]
+fn skipped_seeds_write_huge_values_short() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let file = bifurcations_file(dir.path(), "far.json", |v| {
+        v["bifurcations"][0]["fixed"]["value"] = 1e308.into()
+    });
+    let a = magpend()
+        .args([
+            "curves",
+            "--from",
+            &file,
+            "--box",
+            "3.1:3.3:0.2:0.5",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("skipped:"))
+        .expect("a skipped line");
+    assert!(
+        line.contains("at f = 1e308 Hz, I_m = 0.28354 A): outside the box"),
+        "{line}"
+    );
+    assert!(line.len() < 200, "{line}");
+    let skipped = json(&out.join("meta.json"))["results"]["skipped_seeds"].clone();
+    assert_eq!(skipped.as_array().unwrap().len(), 1, "{skipped}");
+    assert!(
+        skipped[0].as_str().unwrap().contains("f = 1e308 Hz")
+            && skipped[0].as_str().unwrap().len() < 200,
+        "{skipped}"
+    );
 }

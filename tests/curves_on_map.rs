@@ -9,7 +9,7 @@
 //! pairs of this window cut from a 128 × 128 map of f 2–4 Hz × I_m 0–2 A. The pairs the curve
 //! misses are single period-2 cells inside the period-1 region (a coexisting period-2 attractor
 //! that the map's initial condition reached), which no curve of the period-1 orbit can explain.
-//! The issue's 90% is therefore not reached on grids this fine. Asserted, instead of a share tuned
+//! A 90% share is therefore not reached on grids this fine. Asserted, instead of a share tuned
 //! to the measured one: every P1|P2 pair the curve does not explain touches an isolated period-2
 //! cell (one whose neighbours in the grid are all period 1), counted from the map's label.npy
 //! (measured 2026-12-18: 31 of the 39 pairs near the curve, the other 8 all touch isolated
@@ -27,7 +27,7 @@ fn json(path: &Path) -> Value {
 }
 
 #[test]
-fn issue13_fig16a_right_edge_p1_p2_boundary_lies_on_the_traced_period_doubling_curve() {
+fn fig16a_right_edge_p1_p2_boundary_lies_on_the_traced_period_doubling_curve() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     // The period-1 orbit at 3.62 Hz, 1.5 A, continued in f to its period doubling.

@@ -129,7 +129,7 @@ fn npy_data(path: &std::path::Path) -> Vec<u8> {
     bytes[10 + header..].to_vec()
 }
 
-/// `map --floquet` (issue deliverable 4): |μ|max is finite exactly on the periodic cells (none of
+/// `map --floquet`: |μ|max is finite exactly on the periodic cells (none of
 /// whose Newton fails on this small 3.2 Hz patch), in (0, 1) there (the cells are attractors), and
 /// floquet.npy holds both multipliers of each with |μ1| or |μ2| equal to |μ|max.
 #[test]

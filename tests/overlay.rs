@@ -81,7 +81,7 @@ fn meta(path: &Path) -> Value {
 }
 
 #[test]
-fn issue13_overlay_draws_the_curves_over_the_map_figure_and_nothing_else_changes() {
+fn overlay_draws_the_curves_over_the_map_figure_and_nothing_else_changes() {
     let dir = tempfile::tempdir().unwrap();
     let map = shared_map();
     let curves = curves_file(dir.path(), 3.0);
@@ -150,7 +150,7 @@ fn issue13_overlay_draws_the_curves_over_the_map_figure_and_nothing_else_changes
     assert_eq!(m["overlay"]["curves"], 2);
     let a = &m["overlay"]["agreement"]["p1_p2"];
     // The pairs are the map's own P1|P2 pairs (the count is checked against the curves'
-    // positions in issue13_agreement_counts_the_boundary_pairs_near_the_curve).
+    // positions in agreement_counts_the_boundary_pairs_near_the_curve).
     assert_eq!(
         a["pairs"].as_u64(),
         Some(boundary_pairs(map).0.len() as u64),
@@ -162,7 +162,7 @@ fn issue13_overlay_draws_the_curves_over_the_map_figure_and_nothing_else_changes
 }
 
 #[test]
-fn issue13_map_overlay_draws_in_place_and_records_the_agreement() {
+fn map_overlay_draws_in_place_and_records_the_agreement() {
     let dir = tempfile::tempdir().unwrap();
     let plain = small_map(dir.path(), "plain", &[]);
     let curves = curves_file(dir.path(), 3.0);
@@ -193,7 +193,7 @@ fn issue13_map_overlay_draws_in_place_and_records_the_agreement() {
 }
 
 #[test]
-fn issue13_agreement_counts_the_boundary_pairs_near_the_curve() {
+fn agreement_counts_the_boundary_pairs_near_the_curve() {
     // The agreement of a curve on the map's own boundary is higher than that of a curve far away
     // from it: measured on the same map with two curves files.
     let dir = tempfile::tempdir().unwrap();
@@ -267,7 +267,7 @@ fn read_labels(path: &Path) -> (Vec<i8>, Vec<usize>) {
 }
 
 #[test]
-fn issue13_overlay_refuses_bad_input_in_one_line() {
+fn overlay_refuses_bad_input_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let map = shared_map();
     let bad = dir.path().join("bad.json");

@@ -99,7 +99,7 @@ impl Strobe {
         if !(self.f.is_finite() && self.f > 0.0) {
             return Err(OrbitError::Invalid(format!(
                 "frequency f = {} Hz is invalid: expected a finite f > 0",
-                self.f
+                crate::io::text::num(self.f)
             )));
         }
         if self.current.kind == CurrentKind::Dc {
@@ -110,7 +110,7 @@ impl Strobe {
         if !self.current.amplitude.is_finite() {
             return Err(OrbitError::Invalid(format!(
                 "current amplitude I_m = {} A is invalid: expected a finite number",
-                self.current.amplitude
+                crate::io::text::num(self.current.amplitude)
             )));
         }
         if !(self.current.duty > 0.0 && self.current.duty < 1.0) {

@@ -27,8 +27,11 @@ fn check_range(orbit: &Orbit, axis: Parameter, range: (f64, f64)) -> Result<f64,
     let v = orbit.map.get(axis);
     if v < lo || v > hi {
         return Err(OrbitError::Invalid(format!(
-            "the start orbit is at {} = {v}, outside the range {lo}..{hi}",
-            axis.name()
+            "the start orbit is at {} = {}, outside the range {}..{}",
+            axis.name(),
+            crate::io::text::num(v),
+            crate::io::text::num(lo),
+            crate::io::text::num(hi)
         )));
     }
     Ok(v)

@@ -30,8 +30,8 @@ pub fn seeds_of_file(
             e.index,
             e.kind.short(),
             e.period,
-            e.f,
-            e.im
+            crate::io::text::num(e.f),
+            crate::io::text::num(e.im)
         );
         if !kinds.contains(&e.kind) {
             continue;

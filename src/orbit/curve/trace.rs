@@ -13,6 +13,7 @@ use super::super::strobe::{Parameter, Strobe};
 use super::super::BifurcationKind;
 use super::codim2::{self, Codim2Kind};
 use super::residual::{Closing, CodimOne, CurveAux, CLOSED, U_F, U_IM};
+use crate::io::text::num;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::Ordering;
@@ -224,7 +225,12 @@ pub fn trace(seed: &Seed, bx: &ParamBox, s: &ContinuationSettings) -> Result<Cur
     if !bx.contains(seed.map.f, seed.map.current.amplitude) {
         return Err(OrbitError::Invalid(format!(
             "the seed at f = {} Hz, I_m = {} A lies outside the box f {}..{} Hz, I_m {}..{} A",
-            seed.map.f, seed.map.current.amplitude, bx.f.0, bx.f.1, bx.im.0, bx.im.1
+            num(seed.map.f),
+            num(seed.map.current.amplitude),
+            num(bx.f.0),
+            num(bx.f.1),
+            num(bx.im.0),
+            num(bx.im.1)
         )));
     }
     let mut problem = CodimOne::new(

@@ -74,7 +74,11 @@ impl AxisRange {
             ));
         }
         if min >= max {
-            return Err(format!("MIN = {min} is not below MAX = {max}"));
+            return Err(format!(
+                "MIN = {} is not below MAX = {}",
+                crate::io::text::num(min),
+                crate::io::text::num(max)
+            ));
         }
         match axis {
             Parameter::F if min <= 0.0 => Err(format!(

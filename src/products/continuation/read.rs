@@ -100,8 +100,10 @@ pub fn read_bifurcations(path: &Path) -> Result<BifurcationsFile> {
         };
         if !(f > 0.0 && im >= 0.0) {
             bail!(
-                "{}: bifurcations[{index}] at f = {f} Hz, I_m = {im} A is invalid: expected f > 0 and I_m >= 0",
-                path.display()
+                "{}: bifurcations[{index}] at f = {} Hz, I_m = {} A is invalid: expected f > 0 and I_m >= 0",
+                path.display(),
+                crate::io::text::num(f),
+                crate::io::text::num(im)
             );
         }
         entries.push(BifurcationEntry {
