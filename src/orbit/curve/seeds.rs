@@ -30,8 +30,8 @@ pub fn seeds_of_file(
             e.index,
             e.kind.short(),
             e.period,
-            crate::io::text::num(e.f),
-            crate::io::text::num(e.im)
+            value(e.f),
+            value(e.im)
         );
         if !kinds.contains(&e.kind) {
             continue;
@@ -64,6 +64,16 @@ pub fn seeds_of_file(
         }
     }
     (seeds, skipped)
+}
+
+/// A seed's value as its name gives it: in full where plain (`0.2835441185310009`), in short
+/// exponent form where plain would run to hundreds of digits (`1e308`).
+fn value(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        crate::io::text::num(v)
+    }
 }
 
 /// Two adjacent map cells across a label boundary.
