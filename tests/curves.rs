@@ -1,4 +1,4 @@
-//! Bifurcation curves in the (f, I_m) plane (issue 13; the 3.2 Hz doublings and folds of section
+//! Bifurcation curves in the (f, I_m) plane (the 3.2 Hz doublings and folds of section
 //! 3.2, Fig 23): the same curve reached from a point found along I_m and from one found along f,
 //! the mirror symmetry of one-sided orbits, independence of the step, codimension-two test
 //! functions.
@@ -6,13 +6,14 @@
 use magpend::integrate::StepsPerPeriod;
 use magpend::model::{Current, CurrentKind, Params, TorqueModel};
 use magpend::observe::Counter;
-use magpend::orbit::curve::command::{run_curves, CurvesRequest, CurvesStart};
-use magpend::orbit::curve::inputs::{BifurcationEntry, BifurcationsFile};
-use magpend::orbit::curve::{crossings, trace, Curve, CurveSettings, ParamBox, Seed};
+use magpend::orbit::curve::{
+    crossings, trace, BifurcationEntry, BifurcationsFile, Curve, ParamBox, Seed,
+};
 use magpend::orbit::{
-    continue_orbit, flow, shoot, Bifurcation, BifurcationKind, BranchSettings, Direction,
+    continue_orbit, flow, shoot, Bifurcation, BifurcationKind, ContinuationSettings, Direction,
     Parameter, Strobe,
 };
+use magpend::products::curves::{run_curves, CurvesRequest, CurvesStart};
 
 /// The one-sided period-1 orbit of charges/sine at 3.2 Hz, 0.8 A (tests/orbit.rs).
 const ONE_SIDED: [f64; 2] = [0.49103322611, -6.1563175196];
@@ -36,10 +37,10 @@ const BOX: ParamBox = ParamBox {
     im: (0.2, 0.5),
 };
 
-fn settings() -> CurveSettings {
-    CurveSettings {
+fn settings() -> ContinuationSettings {
+    ContinuationSettings {
         max_points: 40,
-        ..CurveSettings::default()
+        ..ContinuationSettings::curves()
     }
 }
 
@@ -52,7 +53,7 @@ fn bifurcations(
     range: (f64, f64),
     n: StepsPerPeriod,
 ) -> Vec<Bifurcation> {
-    let s = BranchSettings::default();
+    let s = ContinuationSettings::default();
     let at = shoot(&map(3.2, 0.8, n), guess, 1, &s.newton).unwrap();
     // Walk the orbit down to 0.3 A at 3.2 Hz (between its two doublings), the start of both runs.
     let down = continue_orbit(&at, Parameter::Im, (0.3, 0.8), Direction::Down, &s).unwrap();
@@ -108,7 +109,7 @@ fn of_kind(list: &[Bifurcation], kind: BifurcationKind) -> Vec<&Bifurcation> {
 /// from the points found along f at I_m = 0.3 A: the same curve reached from two directions
 /// agrees to 1e-6 A (it does to ~1e-9).
 #[test]
-fn issue13_curves_from_f_seeds_pass_through_the_im_points_at_3_2_hz() {
+fn curves_from_f_seeds_pass_through_the_im_points_at_3_2_hz() {
     let n = steps(2.5e-4);
     let along_im = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
     let along_f = bifurcations(ONE_SIDED, Parameter::F, 0.3, (3.0, 3.4), n);
@@ -156,7 +157,7 @@ fn issue13_curves_from_f_seeds_pass_through_the_im_points_at_3_2_hz() {
 /// and of its mirror image, each seeded from its own continuation along I_m, coincide in
 /// (f, I_m) with mirrored states.
 #[test]
-fn issue13_mirror_one_sided_orbits_have_the_same_curves() {
+fn mirror_one_sided_orbits_have_the_same_curves() {
     let n = steps(2.5e-4);
     let mirror = [-ONE_SIDED[0], -ONE_SIDED[1]];
     let pd = |guess| {
@@ -180,7 +181,7 @@ fn issue13_mirror_one_sided_orbits_have_the_same_curves() {
 /// The curves do not depend on the step (1e-6 A when dt_max is halved, N doubled): they are
 /// properties of the system, not of a map's grid or transients.
 #[test]
-fn issue13_curves_unchanged_when_dt_max_is_halved() {
+fn curves_unchanged_when_dt_max_is_halved() {
     let (n1, n2) = (steps(2.5e-4), steps(1.25e-4));
     assert_eq!(2 * n1.get(), n2.get());
     let list = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n1);
@@ -273,12 +274,12 @@ fn nearest(mu: &[(f64, f64); 2], target: f64) -> f64 {
 /// variational equations within 1e-6 of the critical one (the other critical value far from
 /// both) and one from differences of P^p within 1e-3. Measured (this machine, 2026-12-18), on
 /// 86 points: |μ ∓ 1| ≤ 8.0e-11 from the variational equations and ≤ 1.1e-4 by differences,
-/// |P^p(x) − x| ≤ 4.3e-12. The bars: 1e-6, the issue's, 10⁴ times the measured and 25 times below
+/// |P^p(x) − x| ≤ 4.3e-12. The bars: 1e-6 (asked of the tracer), 10⁴ times the measured and 25 times below
 /// the smallest move of the critical multiplier at a point 1e-4 Hz off its curve (2.6e-5, up to
 /// 9.6e-2); 1e-3 by differences, 9 times the measured; 1e-9 for the residual, over 200 times
 /// the measured.
 #[test]
-fn issue13_traced_points_have_the_critical_multiplier() {
+fn traced_points_have_the_critical_multiplier() {
     let n = steps(2.5e-4);
     let list = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
     let (mut worst_mu, mut worst_fd, mut worst_residual, mut points) = (0.0f64, 0.0f64, 0.0f64, 0);
@@ -334,7 +335,7 @@ fn issue13_traced_points_have_the_critical_multiplier() {
 /// 3.2 Hz, the one found along f at 0.3 A on the same curve, and the mirror image of the first
 /// traces one curve with three seeds (the second merged, the third merged as the mirror).
 #[test]
-fn issue13_seeds_on_one_curve_are_merged() {
+fn seeds_on_one_curve_are_merged() {
     let n = steps(2.5e-4);
     let along_im = bifurcations(ONE_SIDED, Parameter::Im, 3.2, (0.25, 0.4), n);
     let along_f = bifurcations(ONE_SIDED, Parameter::F, 0.3, (3.0, 3.4), n);
@@ -368,8 +369,8 @@ fn issue13_seeds_on_one_curve_are_merged() {
         model: TorqueModel::Charges,
         current: CurrentKind::Sine,
         duty: 0.5,
-        dt_max: Some(2.5e-4),
-        min_steps: Some(200),
+        dt_max: 2.5e-4,
+        min_steps: 200,
         entries: vec![
             entry(0, a, Parameter::Im, x),
             entry(1, b, Parameter::F, b.points[0]),
@@ -397,4 +398,151 @@ fn issue13_seeds_on_one_curve_are_merged() {
             .collect::<Vec<_>>(),
         [(true, false), (false, false), (false, true)]
     );
+}
+
+/// Writes a `bifurcations.json` of one period doubling (the one-sided orbit's at 3.2 Hz) into
+/// `dir`, with `edit` applied to its JSON.
+fn bifurcations_json(
+    dir: &std::path::Path,
+    edit: impl Fn(&mut serde_json::Value),
+) -> std::path::PathBuf {
+    use magpend::products::continuation::{ContinueSettings, FixedValue, STEPS_RULE};
+    let settings = ContinueSettings {
+        model: TorqueModel::Charges,
+        current: CurrentKind::Sine,
+        duty: 0.5,
+        axis: Parameter::Im,
+        range: [0.25, 0.5],
+        fixed: FixedValue {
+            name: Parameter::F,
+            value: 3.2,
+        },
+        direction: Direction::Both,
+        switch_pd_up_to: 0,
+        branch_settings: ContinuationSettings::default(),
+        steps_per_period: 1250,
+        dt_at_range_ends_s: [2.5e-4, 2.5e-4],
+        steps_rule: STEPS_RULE.into(),
+        from: "0.1,0".into(),
+        overlay_sweep: None,
+        dt_max_s: 2.5e-4,
+        min_steps: 400,
+    };
+    let mut v = serde_json::json!({
+        "command": "continue",
+        "params": Params::paper(),
+        "settings": settings,
+        "bifurcations": [{
+            "kind": "period-doubling", "period": 1, "axis": "im", "parameter": 0.28354,
+            "fixed": {"name": "f", "value": 3.2, "unit": "Hz"}, "state": ONE_SIDED,
+        }],
+    });
+    edit(&mut v);
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("bifurcations.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    path
+}
+
+/// An observer that asks every run to stop.
+struct StopAtOnce;
+
+impl magpend::observe::Observer for StopAtOnce {
+    fn done(&self, _: u64, _: u64) {}
+
+    fn stop_requested(&self) -> bool {
+        true
+    }
+}
+
+/// `curves`' library call keeps the folder rules and the cost limit without the CLI: another
+/// product's folder is refused; a curve over the step limit, a box or a file's step rule beyond
+/// the step counter, and a largest step below the smallest are refused before the folder is
+/// created; a stop asked before the first seed leaves nothing.
+#[test]
+fn curves_product_refuses_other_folders_and_costs_over_the_limit() {
+    use magpend::products::curves::{run, CurvesFrom, CurvesSpec};
+    use magpend::products::driver::{Dest, ProductError};
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = Counter::default();
+    let file = bifurcations_json(&tmp.path().join("c"), |_| {});
+    let spec = CurvesSpec {
+        bx: Some(BOX),
+        ..CurvesSpec::new(CurvesFrom::Bifurcations(file))
+    };
+    let owned = tmp.path().join("orbit");
+    magpend::io::outdir::claim(&owned, "orbit", false)
+        .unwrap()
+        .finish()
+        .unwrap();
+    let e = run(&spec, &Dest::new(&owned), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ProductError::Folder(_)) && e.to_string().contains("holds a 'orbit' output"),
+        "{e}"
+    );
+    let out = tmp.path().join("out");
+    let one = Dest {
+        max_steps: 1,
+        ..Dest::new(&out)
+    };
+    let e = run(&spec, &one, &quiet).unwrap_err();
+    assert!(
+        matches!(&e, ProductError::Invalid(m) if m.contains("a curve needs about")),
+        "{e}"
+    );
+    let tiny_box = CurvesSpec {
+        bx: Some(ParamBox {
+            f: (1e-300, 1.0),
+            im: (0.0, 1.0),
+        }),
+        ..spec.clone()
+    };
+    let e = run(&tiny_box, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ProductError::Cost(_)) && e.to_string().contains("f = 1e-300 Hz"),
+        "{e}"
+    );
+    // The same values read from the file: its step rule, and a point's frequency setting the
+    // default box.
+    for (name, edit, expected) in [
+        (
+            "dt",
+            Box::new(|v: &mut serde_json::Value| v["settings"]["dt_max_s"] = 1e-12.into())
+                as Box<dyn Fn(&mut serde_json::Value)>,
+            "dt_max = 1e-12 s",
+        ),
+        (
+            "min",
+            Box::new(|v: &mut serde_json::Value| v["settings"]["min_steps"] = u32::MAX.into()),
+            "N = 4294967294",
+        ),
+        (
+            "f",
+            Box::new(|v: &mut serde_json::Value| {
+                v["bifurcations"][0]["fixed"]["value"] = 1e-300.into()
+            }),
+            "f = 1e-300 Hz",
+        ),
+    ] {
+        let file = bifurcations_json(&tmp.path().join(name), edit);
+        let spec = CurvesSpec::new(CurvesFrom::Bifurcations(file));
+        let e = run(&spec, &Dest::new(&out), &quiet).unwrap_err();
+        assert!(
+            e.is_input() && e.to_string().contains(expected),
+            "{name}: {e}"
+        );
+    }
+    let stuck = CurvesSpec {
+        settings: ContinuationSettings {
+            ds_max: 1e-9,
+            ..spec.settings
+        },
+        ..spec.clone()
+    };
+    let e = run(&stuck, &Dest::new(&out), &quiet).unwrap_err();
+    assert!(e.to_string().contains("below the smallest step"), "{e}");
+    assert!(!out.exists(), "nothing is written for a refused run");
+    let e = run(&spec, &Dest::new(&out), &StopAtOnce).unwrap_err();
+    assert!(matches!(e, ProductError::Interrupted { .. }), "{e}");
+    assert!(!out.exists());
 }

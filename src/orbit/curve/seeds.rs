@@ -2,12 +2,13 @@
 //! cells labelled p and 2p, or p and chaotic), located by continuing the p-cell's orbit in one
 //! parameter towards its neighbour's centre; and whether a seed lies on a curve already traced.
 
-use super::super::branch::{continue_orbit, BranchSettings, Direction};
+use super::super::branch::{continue_orbit, Direction};
 use super::super::error::OrbitError;
+use super::super::settings::ContinuationSettings;
 use super::super::shooting::shoot_least;
 use super::super::strobe::{Parameter, Strobe};
 use super::super::BifurcationKind;
-use super::inputs::{BifurcationsFile, MapCells};
+use super::sources::{BifurcationsFile, MapCells};
 use super::trace::{Curve, ParamBox, Seed};
 use crate::integrate::StepsPerPeriod;
 use crate::model::Current;
@@ -29,8 +30,8 @@ pub fn seeds_of_file(
             e.index,
             e.kind.short(),
             e.period,
-            e.f,
-            e.im
+            value(e.f),
+            value(e.im)
         );
         if !kinds.contains(&e.kind) {
             continue;
@@ -63,6 +64,16 @@ pub fn seeds_of_file(
         }
     }
     (seeds, skipped)
+}
+
+/// A seed's value as its name gives it: in full where plain (`0.2835441185310009`), in short
+/// exponent form where plain would run to hundreds of digits (`1e308`).
+fn value(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        crate::io::text::num(v)
+    }
 }
 
 /// Two adjacent map cells across a label boundary.
@@ -124,7 +135,7 @@ pub fn locate_pair(
     pair: &CellPair,
     n: StepsPerPeriod,
     kinds: &[BifurcationKind],
-    s: &BranchSettings,
+    s: &ContinuationSettings,
 ) -> Result<Seed, OrbitError> {
     let (fa, ia) = centre(cells, pair.a);
     let (fb, ib) = centre(cells, pair.b);
