@@ -66,7 +66,7 @@
 //!     current: Current { kind: CurrentKind::Sine, amplitude: 0.2, duty: 0.5 },
 //!     f: 3.2,
 //!     ic: [0.1, 0.0],
-//!     transient: 300,
+//!     transient_periods: 300,
 //!     periods: 20,
 //!     n: StepsPerPeriod::for_frequency(3.2, 2.5e-4, 400),
 //! };
@@ -95,7 +95,7 @@
 //! let tiling = map.tiling(6); // tiles of about 6 cells: blocks of 3 rows x 2 columns
 //! let store = MemoryStore::new(tiling);
 //! let tiles = Tiles::default();
-//! let report = magpend::products::map::run(&map, &plan, &cpu, &store, Shard::ALL, &tiles)?;
+//! let report = magpend::products::map::run_tiles(&map, &plan, &cpu, &store, Shard::ALL, &tiles)?;
 //! assert_eq!((report.tiles, report.resumed), (2, 0));
 //! let mut labels = tiles.0.into_inner().unwrap();
 //! labels.sort();
@@ -105,7 +105,7 @@
 //! if let Ok(gpu) = GpuEngine::new(AdapterChoice::Any) {
 //!     let store = MemoryStore::new(tiling);
 //!     let quiet = magpend::Counter::default();
-//!     let report = magpend::products::map::run(&map, &plan, &gpu, &store, Shard::ALL, &quiet)?;
+//!     let report = magpend::products::map::run_tiles(&map, &plan, &gpu, &store, Shard::ALL, &quiet)?;
 //!     assert_eq!(report.tiles, 2);
 //! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())

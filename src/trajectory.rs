@@ -19,8 +19,9 @@ pub struct TrajectorySpec {
     pub f: f64,
     /// Initial (θ, ω), rad and rad/s.
     pub ic: [f64; 2],
-    /// Periods integrated before recording.
-    pub transient: u64,
+    /// Periods integrated before recording (a fixed count: [`crate::job::Transient`] is how a
+    /// plan decides its transient, of which this is the `Fixed` kind).
+    pub transient_periods: u64,
     /// Periods recorded.
     pub periods: u64,
     /// Steps per period.
@@ -56,7 +57,7 @@ fn run<L: crate::model::TorqueLaw>(params: &Params, spec: &TrajectorySpec) -> Tr
     let n = spec.n.get();
     let period = 1.0 / spec.f;
     let mut x = spec.ic;
-    for _ in 0..spec.transient {
+    for _ in 0..spec.transient_periods {
         x = sys.periods(x, 1);
         if !x[0].is_finite() || !x[1].is_finite() {
             return Trajectory {
@@ -83,7 +84,7 @@ fn run<L: crate::model::TorqueLaw>(params: &Params, spec: &TrajectorySpec) -> Tr
         tr.omega.push(x[1]);
         tr.current.push(spec.current.stage_values(k % n, n)[0]);
     };
-    for p in spec.transient..spec.transient + spec.periods {
+    for p in spec.transient_periods..spec.transient_periods + spec.periods {
         tr.poincare.push([p as f64 * period, x[0], x[1]]);
         for k in 0..n {
             push(&mut tr, p, k, x);
@@ -94,7 +95,7 @@ fn run<L: crate::model::TorqueLaw>(params: &Params, spec: &TrajectorySpec) -> Tr
             }
         }
     }
-    let end = spec.transient + spec.periods;
+    let end = spec.transient_periods + spec.periods;
     push(&mut tr, end, 0, x);
     tr.poincare.push([end as f64 * period, x[0], x[1]]);
     tr

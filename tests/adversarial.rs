@@ -581,7 +581,7 @@ proptest! {
                 parse::ic(&s).map(|_| ()),
                 parse::axis(&s).map(|_| ()),
                 parse::point_range(&s).map(|_| ()),
-                magpend::cli::sweep::sweep_axis(&s).map(|_| ()),
+                magpend::products::sweep::SweepRange::parse(&s).map(|_| ()),
                 magpend::job::tiles::Shard::parse(&s).map(|_| ()),
             ]
         });

@@ -276,7 +276,7 @@ fn spec(kind: CurrentKind, im: f64, ic: [f64; 2]) -> TrajectorySpec {
         },
         f,
         ic,
-        transient: 320,
+        transient_periods: 320,
         periods: 20,
         n: StepsPerPeriod::for_frequency(f, 2.5e-4, 400),
     }

@@ -59,7 +59,7 @@ fn sec3_1_fig6a_newton_finds_the_symmetric_period_2_orbit() {
             current: m.current,
             f: m.f,
             ic: [0.1, 0.0],
-            transient: 2000,
+            transient_periods: 2000,
             periods: 2,
             n: m.n,
         },

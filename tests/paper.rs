@@ -17,7 +17,7 @@ fn fig6a_response_at_half_the_forcing_frequency() {
         },
         f: 3.2,
         ic: [0.1, 0.0],
-        transient: 320,
+        transient_periods: 320,
         periods: 100,
         n: StepsPerPeriod::for_frequency(3.2, 2.5e-4, 400),
     };

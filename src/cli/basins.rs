@@ -1,27 +1,28 @@
 //! `magpend basins`: basins of attraction over a θ0 × ω0 grid at fixed (f, I_m) (the paper's Fig 20b
 //! coexisting one-sided orbits).
 
-use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs};
+use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, PointArgs};
 use super::parse::{self, AxisSpec};
 use super::progress::Bar;
 use crate::analysis::basin_metrics::DEFAULT_BOX;
 use crate::classify::attractor::{self, IdentityTolerance};
-use crate::job::Job;
 use crate::products::basin_metrics::{BasinMetrics, MetricsSpec};
 use crate::products::basins::{self, legend_text, BasinGrid, BasinSpec};
+use crate::products::driver::Dest;
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
-/// Arguments of `magpend basins`.
-#[derive(Args, Debug, serde::Serialize)]
+/// Arguments of `magpend basins` (`--im` defaults to 0.17 A, the current of the paper's Fig 20b
+/// basins, where the other point commands take 0.2 A).
+#[derive(Args, Debug)]
+#[command(mut_arg("im", |a| a.default_value("0.17")))]
 pub struct BasinsCmd {
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
     dynamics: DynamicsArgs,
     #[command(flatten)]
-    #[serde(skip)]
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
@@ -31,12 +32,8 @@ pub struct BasinsCmd {
     /// ω0 axis MIN:MAX:N in rad/s (N cells, initial conditions at cell centres).
     #[arg(long, value_name = "MIN:MAX:N", default_value = "-1:1:64", value_parser = parse::axis, allow_hyphen_values = true)]
     omega: AxisSpec,
-    /// Forcing frequency f, Hz (> 0).
-    #[arg(long = "f", value_name = "HZ", default_value_t = 3.2, value_parser = parse::positive, allow_negative_numbers = true)]
-    f: f64,
-    /// Current amplitude I_m, A.
-    #[arg(long = "im", value_name = "AMPS", default_value_t = 0.17, value_parser = parse::finite, allow_negative_numbers = true)]
-    im: f64,
+    #[command(flatten)]
+    point: PointArgs,
     /// Attractor identity: bin and matching tolerance on Poincaré θ, rad.
     #[arg(long, value_name = "RAD", default_value_t = attractor::DEFAULT_THETA, value_parser = parse::positive, allow_negative_numbers = true)]
     id_theta: f64,
@@ -59,16 +56,13 @@ pub struct BasinsCmd {
     alpha_samples: Option<u32>,
     /// Compute the arrays, attractors.json and the metrics only (no images).
     #[arg(long)]
-    #[serde(skip)]
     metrics_only: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-basins")]
-    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
-    #[serde(skip)]
     force: bool,
 }
 
@@ -76,18 +70,15 @@ impl BasinsCmd {
     /// Computes the basins and writes their outputs.
     pub fn run(&self) -> Result<()> {
         let spec = BasinSpec {
-            base: Job {
-                params: self.params.load()?,
-                model: self.dynamics.model,
-                current: self.dynamics.current,
-                duty: self.dynamics.duty,
-                instances: Vec::new(),
-            },
+            params: self.params.load()?,
+            model: self.dynamics.model,
+            current: self.dynamics.current,
+            duty: self.dynamics.duty,
             grid: BasinGrid {
                 theta: self.theta,
                 omega: self.omega,
-                f: self.f,
-                im: self.im,
+                f: self.point.f,
+                im: self.point.im,
                 probes: self.probe.clone(),
             },
             tol: IdentityTolerance {
@@ -101,39 +92,20 @@ impl BasinsCmd {
                 ..MetricsSpec::default()
             }),
             images: !self.metrics_only,
+            engine_choice: Some(self.engine.choice()),
         };
         let plan = self.plan.plan(&self.dynamics)?;
-        self.plan.check_time(self.f);
+        self.plan.check_time(self.point.f);
         let engine = self.engine.engine()?;
-        let cells = self.theta.n.saturating_mul(self.omega.n);
-        let alpha_runs = spec.metrics.as_ref().map_or(0, |m| {
-            (m.samples_for(cells) as u64).saturating_mul(m.epsilons.len() as u64)
-        });
-        let total = (cells as u64)
-            .saturating_add(self.probe.len() as u64)
-            .saturating_add(alpha_runs);
-        super::common::check_cost(
-            &plan,
-            &[(self.f, total)],
-            engine.as_ref(),
-            total,
-            self.plan.max_steps,
-        )?;
-        let mut settings = super::common::run_settings(self, &spec.base.params)?;
-        settings["plan"] = serde_json::json!(plan);
-        let out = crate::io::outdir::claim_run(&self.out, "basins", &settings, self.force)?;
-        let bar = Bar::new(total, "cells", self.engine.quiet);
-        let res = basins::run(
-            &self.out,
-            engine.as_ref(),
-            &spec,
-            &plan,
-            self.engine.settings(),
-            &bar,
-        );
+        let dest = Dest {
+            force: self.force,
+            max_steps: self.plan.max_steps,
+            ..Dest::new(&self.out)
+        };
+        let bar = Bar::new(spec.instances(), "cells", self.engine.quiet);
+        let res = basins::run(&spec, &plan, engine.as_ref(), &dest, &bar);
         bar.finish();
         let res = res?;
-        out.finish()?;
         if !self.engine.quiet {
             eprintln!(
                 "{}x{} basins in {:.1} s + {:.2} s clustering ({:.2e} instance-steps/s, {}): {} attractor(s)",

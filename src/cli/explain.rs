@@ -4,15 +4,23 @@
 use crate::io::checkpoint::RunDirError;
 use crate::io::outdir::OutDirError;
 use crate::job::cost::CostError;
-use crate::products::hb::HbError;
-use crate::products::map::{MapError, SpecError};
+use crate::products::driver::ProductError;
+use crate::products::map::MapError;
 use crate::products::trajectory::TrajectoryError;
-use crate::products::NoForcingPeriod;
 use anyhow::anyhow;
 
 /// `e` with the CLI's advice where the library's error calls for it (only when the typed error is
-/// the outermost one, so context added on the way keeps its place).
+/// the outermost one, so context added on the way keeps its place). A product's refusal
+/// ([`ProductError`]) is already in the CLI's words; a folder or a cost gets what to type.
 pub fn explain(e: anyhow::Error) -> anyhow::Error {
+    let e = match e.downcast::<ProductError>() {
+        Ok(ProductError::Invalid(text)) => return anyhow!(text),
+        Ok(ProductError::Folder(o)) => return anyhow!(out_dir_advice(&o)),
+        Ok(ProductError::Cost(c)) => return anyhow!(cost_advice(&c)),
+        Ok(ProductError::Failed(inner)) => return explain(inner),
+        Ok(interrupted @ ProductError::Interrupted { .. }) => return anyhow!(interrupted),
+        Err(e) => e,
+    };
     let Some(top) = e.chain().next() else {
         return e;
     };
@@ -20,8 +28,6 @@ pub fn explain(e: anyhow::Error) -> anyhow::Error {
         if let Some(text) = map_advice(m) {
             return anyhow!(text);
         }
-    } else if let Some(s) = top.downcast_ref::<SpecError>() {
-        return anyhow!(spec_advice(s));
     } else if let Some(r) = top.downcast_ref::<RunDirError>() {
         return anyhow!(run_dir_advice(r));
     } else if let Some(c) = top.downcast_ref::<CostError>() {
@@ -32,30 +38,8 @@ pub fn explain(e: anyhow::Error) -> anyhow::Error {
         return anyhow!(gpu_advice(g));
     } else if let Some(t) = top.downcast_ref::<TrajectoryError>() {
         return anyhow!(trajectory_advice(t));
-    } else if let Some(n) = top.downcast_ref::<NoForcingPeriod>() {
-        return anyhow!("--{n}");
-    } else if let Some(h) = top.downcast_ref::<HbError>() {
-        return anyhow!(match h {
-            HbError::NoBalance => format!("--{h}"),
-            HbError::Duty { duty } => {
-                format!("--duty {duty} is not the duty of eq. 122: expected 0.5 for hb")
-            }
-            HbError::Diverged { .. } => format!("hb --simulate: {h} (--ic)"),
-        });
     }
     e
-}
-
-fn spec_advice(e: &SpecError) -> String {
-    match e {
-        SpecError::FrequencyNotPositive { min } => {
-            format!("--f minimum {min} is invalid: expected frequencies > 0 Hz")
-        }
-        SpecError::NoForcingPeriod => {
-            "--current dc has no forcing period to map: expected sine or square".into()
-        }
-        other => other.to_string(),
-    }
 }
 
 fn cost_advice(e: &CostError) -> String {
@@ -100,10 +84,9 @@ fn run_dir_advice(e: &RunDirError) -> String {
 }
 
 fn map_advice(e: &MapError) -> Option<String> {
+    // The map's other errors are refusals already in the CLI's words (`ProductError::Invalid`).
     Some(match e {
-        MapError::Spec(s) => spec_advice(s),
         MapError::RunDir(r) => run_dir_advice(r),
-        MapError::TooLarge { .. } => format!("{e}: reduce N in --f or --im"),
         MapError::Interrupted { .. } => format!("{e}: run the same command again to resume"),
         _ => return None,
     })
@@ -121,12 +104,8 @@ fn gpu_advice(e: &crate::engine::gpu::GpuError) -> String {
 
 fn trajectory_advice(e: &TrajectoryError) -> String {
     match e {
-        TrajectoryError::NoPeriods { periods } => {
-            format!("--periods {periods} records nothing: expected a whole number of periods >= 1")
-        }
-        TrajectoryError::TooLong { .. } => {
-            format!("{e}: reduce --transient/--periods or raise --dt-max")
-        }
         TrajectoryError::Diverged => format!("{e}: check the parameter set and --dt-max"),
+        // Refused before the run, in the CLI's words (see `products::trajectory`).
+        _ => e.to_string(),
     }
 }

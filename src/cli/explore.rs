@@ -1,9 +1,10 @@
 //! `magpend explore`: serve the browser view of the parameter plane (see [`crate::explore`]).
 
-use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs};
-use super::parse::{self, AxisSpec};
+use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, PlaneArgs};
+use super::parse;
 use super::signal;
 use crate::explore::{self, Base, Config, Limits};
+use crate::products::driver::ProductError;
 use crate::products::map::MapSpec;
 use anyhow::{bail, Result};
 use clap::Args;
@@ -13,8 +14,10 @@ use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
-/// Arguments of `magpend explore`.
+/// Arguments of `magpend explore` (`--f` and `--im` are the plane of the map computed without
+/// MAPDIR: given with MAPDIR, they are refused).
 #[derive(Args, Debug)]
+#[command(mut_arg("f", |a| a.conflicts_with("mapdir")), mut_arg("im", |a| a.conflicts_with("mapdir")))]
 pub struct ExploreCmd {
     /// A map directory written by `magpend map` or `merge` to open (read-only). Without it, the map
     /// given by --f, --im, --ic and the physics and plan flags is computed into the cache.
@@ -41,12 +44,9 @@ pub struct ExploreCmd {
     /// Most cells of a basins request.
     #[arg(long, value_name = "CELLS", default_value_t = Limits::default().max_basin_cells)]
     max_basin_cells: u64,
-    /// Frequency axis MIN:MAX:N of the map computed without MAPDIR, Hz [default: 0.2:10:48].
-    #[arg(long = "f", value_name = "MIN:MAX:N", value_parser = parse::axis, conflicts_with = "mapdir")]
-    f: Option<AxisSpec>,
-    /// Current amplitude axis MIN:MAX:N of the map computed without MAPDIR, A [default: 0:5:48].
-    #[arg(long = "im", value_name = "MIN:MAX:N", value_parser = parse::axis, allow_hyphen_values = true, conflicts_with = "mapdir")]
-    im: Option<AxisSpec>,
+    /// The plane of the map computed without MAPDIR.
+    #[command(flatten)]
+    plane: PlaneArgs,
     /// Initial condition THETA0,OMEGA0 of every cell, rad and rad/s [default: 0.1,0].
     #[arg(long, value_name = "THETA0,OMEGA0", value_parser = parse::ic, allow_hyphen_values = true, conflicts_with = "mapdir")]
     ic: Option<[f64; 2]>,
@@ -66,35 +66,20 @@ impl ExploreCmd {
         let base = match &self.mapdir {
             Some(dir) => Base::Open(dir.clone()),
             None => {
-                let f = self.f.unwrap_or(AxisSpec {
-                    min: 0.2,
-                    max: 10.0,
-                    n: 48,
-                });
-                if f.min <= 0.0 {
-                    bail!(
-                        "--f minimum {} is invalid: expected frequencies > 0 Hz",
-                        f.min
-                    );
-                }
-                if self.dynamics.current == crate::model::CurrentKind::Dc {
-                    bail!("--current dc has no forcing period to map: expected sine or square");
-                }
+                let spec = MapSpec {
+                    params: self.params.load()?,
+                    model: self.dynamics.model,
+                    current: self.dynamics.current,
+                    duty: self.dynamics.duty,
+                    f: self.plane.f,
+                    im: self.plane.im,
+                    ic: self.ic.unwrap_or(crate::job::DEFAULT_IC),
+                    ensemble: Default::default(),
+                };
+                spec.check().map_err(ProductError::from)?;
+                self.dynamics.check()?;
                 Base::Compute {
-                    spec: Box::new(MapSpec {
-                        params: self.params.load()?,
-                        model: self.dynamics.model,
-                        current: self.dynamics.current,
-                        duty: self.dynamics.duty,
-                        f,
-                        im: self.im.unwrap_or(AxisSpec {
-                            min: 0.0,
-                            max: 5.0,
-                            n: 48,
-                        }),
-                        ic: self.ic.unwrap_or([0.1, 0.0]),
-                        ensemble: Default::default(),
-                    }),
+                    spec: Box::new(spec),
                     plan: self.plan.plan(&self.dynamics)?,
                 }
             }

@@ -4,13 +4,15 @@
 
 use super::common::{DynamicsArgs, ParamArgs};
 use super::parse::{self, PointRange};
-use crate::products::hb::{self, HbSimulation, HbSpec, DEFAULT_TRANSIENT_SECONDS};
+use super::progress::Lines;
+use crate::products::driver::Dest;
+use crate::products::hb::{self, HbSpec, DEFAULT_TRANSIENT_SECONDS};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend hb`.
-#[derive(Args, Debug, serde::Serialize)]
+#[derive(Args, Debug)]
 pub struct HbCmd {
     #[command(flatten)]
     params: ParamArgs,
@@ -44,55 +46,40 @@ pub struct HbCmd {
     periods: u32,
     /// With --simulate: refuse more instance-steps than this in all.
     #[arg(long, value_name = "STEPS", default_value = "1e13", value_parser = parse::big_count)]
-    #[serde(skip)]
     max_steps: u64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-hb")]
-    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
-    #[serde(skip)]
     force: bool,
 }
 
 impl HbCmd {
     /// Computes the curves and writes the outputs.
     pub fn run(&self) -> Result<()> {
-        let p = self.params.load()?;
-        let current = self.dynamics.current;
         let spec = HbSpec {
-            current,
+            params: self.params.load()?,
+            current: self.dynamics.current,
             duty: self.dynamics.duty,
             f: self.f,
-            im: self.im_range,
-            simulation: HbSimulation {
-                model: self.dynamics.model,
-                ic: self.ic.unwrap_or(HbSpec::default_ic(current)),
-                transient: HbSpec::transient_periods(self.transient_seconds, self.f),
-                periods: self.periods,
-                n: self.dynamics.steps(self.f)?,
-            },
+            im_range: self.im_range,
+            model: self.dynamics.model,
+            ic: self.ic,
+            transient_seconds: self.transient_seconds,
+            periods: self.periods,
+            dt_max: self.dynamics.dt_max,
+            min_steps: self.dynamics.min_steps,
             simulate: self.simulate,
             exact: self.exact,
         };
-        if self.simulate {
-            let sim = &spec.simulation;
-            let per_run = (sim.transient as u128 + sim.periods as u128) * sim.n.get() as u128;
-            let steps = u64::try_from(per_run * self.im_range.n as u128).unwrap_or(u64::MAX);
-            if steps > self.max_steps {
-                return Err(crate::job::cost::CostError::TooManySteps {
-                    steps,
-                    limit: self.max_steps,
-                }
-                .into());
-            }
-        }
-        let settings = super::common::run_settings(self, &p)?;
-        let out = crate::io::outdir::claim_run(&self.out, "hb", &settings, self.force)?;
-        hb::run(&self.out, &p, &spec)?;
-        out.finish()?;
+        let dest = Dest {
+            force: self.force,
+            max_steps: self.max_steps,
+            ..Dest::new(&self.out)
+        };
+        hb::run(&spec, &dest, &Lines)?;
         println!("wrote {}", self.out.display());
         Ok(())
     }

@@ -1,38 +1,30 @@
 //! `magpend map`: the (f, I_m) periodicity map of the paper's Figs 16 and 17.
 
-use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, TileArgs};
-use super::parse::{self, AxisSpec};
+use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, PlaneArgs, TileArgs};
+use super::parse;
 use super::progress::Bar;
 use super::signal;
-use crate::job::tiles::Shard;
-use crate::orbit::NewtonSettings;
-use crate::products::map::{self, label_name, DirOutcome, DirRun, Ensemble, MapSpec, MapSummary};
-use crate::products::{multistability, overlay};
-use anyhow::{bail, Result};
+use crate::products::driver::Dest;
+use crate::products::map::{self, label_name, Ensemble, MapReport, MapRun, MapSpec, MapSummary};
+use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend map`.
-#[derive(Args, Debug, serde::Serialize)]
+#[derive(Args, Debug)]
 pub struct MapCmd {
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
     dynamics: DynamicsArgs,
     #[command(flatten)]
-    #[serde(skip)]
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
     #[command(flatten)]
-    #[serde(skip)]
     tiles: TileArgs,
-    /// Frequency axis MIN:MAX:N in Hz (N cells, values at cell centres).
-    #[arg(long = "f", value_name = "MIN:MAX:N", default_value = "0.2:10:48", value_parser = parse::axis)]
-    f: AxisSpec,
-    /// Current amplitude axis MIN:MAX:N in A (N cells, values at cell centres).
-    #[arg(long = "im", value_name = "MIN:MAX:N", default_value = "0:5:48", value_parser = parse::axis, allow_hyphen_values = true)]
-    im: AxisSpec,
+    #[command(flatten)]
+    plane: PlaneArgs,
     /// Initial condition THETA0,OMEGA0 of every cell, rad and rad/s.
     #[arg(long, value_name = "THETA0,OMEGA0", default_value = "0.1,0", value_parser = parse::ic, allow_hyphen_values = true)]
     ic: [f64; 2],
@@ -72,146 +64,83 @@ pub struct MapCmd {
     overlay: Option<PathBuf>,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-map")]
-    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
-    #[serde(skip)]
     force: bool,
 }
 
 impl MapCmd {
     /// Computes the map (tile by tile, into a run directory under `--out`) and writes its outputs.
     pub fn run(&self) -> Result<()> {
-        let spec = MapSpec::builder()
-            .params(self.params.load()?)
-            .model(self.dynamics.model)
-            .current(self.dynamics.current)
-            .duty(self.dynamics.duty)
-            .f_axis(self.f)
-            .im_axis(self.im)
-            .ic(self.ic)
-            .ensemble(match self.ensemble {
-                Some(k) => Ensemble::circle(k as usize, self.perturb),
-                None => Ensemble::default(),
-            })
-            .build()?;
-        if !(self.perturb.is_finite() && self.perturb >= 0.0) {
-            bail!(
-                "--perturb {} is invalid: expected a size >= 0 (rad, rad/s)",
-                self.perturb
-            );
-        }
-        if !(0.0..=1.0).contains(&self.min_confidence) {
-            bail!(
-                "--min-confidence {} is out of range: expected a share in [0, 1]",
-                self.min_confidence
-            );
-        }
-        if self.ics > 1 && self.ensemble.is_some() {
-            bail!("--ics and --ensemble are two kinds of multi-IC map: expected one of them");
-        }
+        let spec = MapRun {
+            map: MapSpec {
+                params: self.params.load()?,
+                model: self.dynamics.model,
+                current: self.dynamics.current,
+                duty: self.dynamics.duty,
+                f: self.plane.f,
+                im: self.plane.im,
+                ic: self.ic,
+                ensemble: Ensemble::default(),
+            },
+            ensemble: self.ensemble.map(|k| k as usize),
+            perturb: self.perturb,
+            min_confidence: self.min_confidence,
+            ics: self.ics as usize,
+            floquet: self.floquet,
+            overlay: self.overlay.clone(),
+            shard: self.tiles.shard,
+            tile: self.tiles.tile.map(|t| t as usize),
+            engine_choice: Some(self.engine.choice()),
+        };
+        let map = spec.spec()?;
         let plan = self.plan.plan(&self.dynamics)?;
-        self.plan.check_time(spec.f.centres()[0]);
-        if self.ics > 1
-            && (self.tiles.shard != Shard::ALL || self.tiles.resume || self.tiles.tile.is_some())
-        {
-            bail!(
-                "--ics {} maps are computed in memory: expected no --shard, --resume or --tile with them",
-                self.ics
-            );
-        }
-        if self.floquet
-            && (self.ics > 1 || self.ensemble.is_some() || self.tiles.shard != Shard::ALL)
-        {
-            bail!("--floquet refines the cells of a whole single-IC map: expected --ics 1 and no --ensemble or --shard with it");
-        }
-        if self.overlay.is_some() && (self.ics > 1 || self.tiles.shard != Shard::ALL) {
-            bail!("--overlay draws over the figures of a whole single-IC map: expected --ics 1 and no --shard with it");
-        }
-        let curves = match &self.overlay {
-            // Read before the map is computed, so that a bad file fails at once.
-            Some(path) => Some((path, overlay::read_curves(path)?)),
-            None => None,
-        };
-        map::check_memory(&spec, self.ics as usize * spec.members())?;
+        self.plan.check_time(map.f.centres()[0]);
         let engine = self.engine.engine()?;
-        // A shard computes about 1/n of the cells.
-        let shards = self.tiles.shard.count as u64;
-        let members = (self.ics as u64).saturating_mul(spec.members() as u64);
-        let per_f = (spec.im.n as u64).saturating_mul(members).div_ceil(shards);
-        let groups: Vec<(f64, u64)> = spec.f.centres().into_iter().map(|f| (f, per_f)).collect();
-        let kept = (spec.cells() as u64).saturating_mul(members);
-        super::common::check_cost(&plan, &groups, engine.as_ref(), kept, self.plan.max_steps)?;
-        let quiet = self.engine.quiet;
-        let product = if self.ics > 1 { "map --ics" } else { "map" };
-        // A tiled map's identity is its manifest (resume compares it); an in-memory one has only this.
-        let settings = if self.ics > 1 {
-            let mut s = super::common::run_settings(self, &spec.params)?;
-            s["plan"] = serde_json::json!(plan);
-            s
-        } else {
-            serde_json::Value::Null
+        let dest = Dest {
+            force: self.force,
+            resume: self.tiles.resume,
+            max_steps: self.plan.max_steps,
+            ..Dest::new(&self.out)
         };
-        let out = crate::io::outdir::claim_run(&self.out, product, &settings, self.force)?;
-        if self.ics > 1 {
-            let k = self.ics as usize;
-            let bar = Bar::new((spec.cells() * k) as u64, "instances", quiet);
-            let res = multistability::run_map(
-                &self.out,
+        let quiet = self.engine.quiet;
+        let (total, unit) = spec.progress(engine.as_ref())?;
+        let bar = Bar::new(total, unit, quiet);
+        // A tiled map stops between tiles at the first signal; an in-memory one at once.
+        let outcome = if spec.ics > 1 {
+            map::run(&spec, &plan, engine.as_ref(), &dest, &bar)
+        } else {
+            map::run(
                 &spec,
                 &plan,
                 engine.as_ref(),
-                k,
-                self.engine.settings(),
-                &bar,
-            );
-            bar.finish();
-            let (summary, _) = res?;
-            out.finish()?;
-            if !quiet {
-                report(&summary, 0);
-            }
-            println!("wrote {}", self.out.display());
-            return Ok(());
-        }
-        let shard = self.tiles.shard;
-        let opts = DirRun {
-            dir: &self.out,
-            tile: self.tiles.tile.map(|t| t as usize),
-            shard,
-            resume: self.tiles.resume,
-            settings: self.engine.settings(),
-            min_confidence: self.min_confidence,
-            floquet: self.floquet.then(NewtonSettings::default),
+                &dest,
+                &signal::TileStops::new(&bar),
+            )
         };
-        let k = spec.members() as u64;
-        let bar = Bar::new(
-            opts.cells(&spec, engine.as_ref()) * k,
-            if k > 1 { "instances" } else { "cells" },
-            quiet,
-        );
-        let observer = signal::TileStops::new(&bar);
-        let outcome = map::run_in_dir(&spec, &plan, engine.as_ref(), &opts, &observer);
         bar.finish();
-        let outcome = outcome?;
-        let drawn = match (&outcome, &curves) {
-            (DirOutcome::Map(..), Some((path, list))) => {
-                Some(overlay::draw_in_place(&self.out, path, list)?)
+        match outcome? {
+            MapReport::Multistability(summary) => {
+                if !quiet {
+                    report(&summary, 0);
+                }
+                println!("wrote {}", self.out.display());
             }
-            _ => None,
-        };
-        out.finish()?;
-        match outcome {
-            DirOutcome::Shard(run) => println!(
+            MapReport::Shard(run) => println!(
                 "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
-                shard.index,
-                shard.count,
+                spec.shard.index,
+                spec.shard.count,
                 run.tiles,
                 self.out.display()
             ),
-            DirOutcome::Map(run, summary, floquet) => {
+            MapReport::Map {
+                run,
+                summary,
+                floquet,
+                overlay,
+            } => {
                 if !quiet {
                     report(&summary, run.resumed);
                 }
@@ -229,7 +158,7 @@ impl MapCmd {
                         fl.wall_s
                     );
                 }
-                if let Some(d) = drawn {
+                if let Some(d) = overlay {
                     eprintln!("overlay: {} curves; {}", d.curves, d.agreement.line());
                 }
                 println!("wrote {}", self.out.display());

@@ -2,7 +2,8 @@
 
 use super::progress::Lines;
 use crate::observe::{Event, Observer};
-use crate::products::map;
+use crate::products::driver::Dest;
+use crate::products::map::{self, MergeSpec};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -45,18 +46,15 @@ impl Observer for Quietly {
 impl MergeCmd {
     /// Checks that the shards belong to one job and cover it, then writes the map's outputs.
     pub fn run(&self) -> Result<()> {
-        // The run merged: the job of the shards (the first one's identity) and the threshold.
-        let job = crate::io::checkpoint::RunDir::read_manifest(&self.dirs[0])
-            .map_or(serde_json::Value::Null, |m| m.identity);
-        let settings = serde_json::json!({"job": job, "min_confidence": self.min_confidence});
-        let out = crate::io::outdir::claim_run(&self.out, "merge", &settings, self.force)?;
-        let summary = map::merge(
-            &self.dirs,
-            &self.out,
-            self.min_confidence,
-            &Quietly(self.quiet),
-        )?;
-        out.finish()?;
+        let spec = MergeSpec {
+            dirs: self.dirs.clone(),
+            min_confidence: self.min_confidence,
+        };
+        let dest = Dest {
+            force: self.force,
+            ..Dest::new(&self.out)
+        };
+        let summary = map::merge(&spec, &dest, &Quietly(self.quiet))?;
         if !self.quiet {
             super::map::report(&summary, 0);
         }

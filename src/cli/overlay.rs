@@ -1,6 +1,8 @@
 //! `magpend overlay`: bifurcation curves drawn over an existing map's figures.
 
-use crate::products::overlay;
+use super::progress::Lines;
+use crate::products::driver::Dest;
+use crate::products::overlay::{self, OverlaySpec};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -30,19 +32,15 @@ pub struct OverlayCmd {
 impl OverlayCmd {
     /// Draws the curves over the map's figures into `--out` and prints the agreement.
     pub fn run(&self) -> Result<()> {
-        if self.out == self.map {
-            anyhow::bail!(
-                "--out {} is the map directory: expected another folder (or draw the curves while mapping with `map --overlay`)",
-                self.out.display()
-            );
-        }
-        let settings = serde_json::json!({
-            "map": self.map.display().to_string(),
-            "curves": self.curves.display().to_string(),
-        });
-        let out = crate::io::outdir::claim_run(&self.out, "overlay", &settings, self.force)?;
-        let report = overlay::run(&self.map, &self.curves, &self.out)?;
-        out.finish()?;
+        let spec = OverlaySpec {
+            map: self.map.clone(),
+            curves: self.curves.clone(),
+        };
+        let dest = Dest {
+            force: self.force,
+            ..Dest::new(&self.out)
+        };
+        let report = overlay::run(&spec, &dest, &Lines)?;
         eprintln!(
             "{} curves over {}: {}",
             report.curves,

@@ -2,13 +2,15 @@
 //! the documented command that makes it, with the paper's caption, and an index page.
 
 use super::Cli;
-use crate::products::paper;
+use crate::observe::{Event, Observer};
+use crate::products::driver::Dest;
+use crate::products::paper::{self, PaperSpec};
 use anyhow::Result;
 use clap::{Args, Parser};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `magpend paper`.
-#[derive(Args, Debug, serde::Serialize)]
+#[derive(Args, Debug)]
 pub struct PaperCmd {
     /// Reduced resolutions that finish in a few minutes on 2 cores (the default).
     #[arg(long, conflicts_with = "full")]
@@ -21,12 +23,10 @@ pub struct PaperCmd {
     backend: String,
     /// Output directory: figNN.png, figNN.txt (caption and command) and index.html.
     #[arg(long, value_name = "DIR", default_value = "paper")]
-    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
-    #[serde(skip)]
     force: bool,
 }
 
@@ -45,31 +45,31 @@ fn run_command(args: &[String], dir: &Path) -> Result<()> {
         .run()
 }
 
+/// Each figure's announcement on stderr.
+struct Figures;
+
+impl Observer for Figures {
+    fn done(&self, _: u64, _: u64) {}
+
+    fn event(&self, event: &Event<'_>) {
+        if let Event::Note { text } = event {
+            eprintln!("{text}");
+        }
+    }
+}
+
 impl PaperCmd {
     /// Makes every figure, its caption file and the index page.
     pub fn run(&self) -> Result<()> {
-        use crate::choice::Choice;
-        if crate::engine::select::Backend::from_name(&self.backend).is_none() {
-            let names: Vec<&str> = crate::engine::select::Backend::ALL
-                .iter()
-                .map(|b| b.name())
-                .collect();
-            anyhow::bail!(
-                "--backend '{}' is not a backend: expected one of {}",
-                crate::io::text::truncate(&self.backend, 40),
-                names.join(", ")
-            );
-        }
-        let settings = serde_json::to_value(self)?;
-        let out = crate::io::outdir::claim_run(&self.out, "paper", &settings, self.force)?;
-        paper::run(
-            &self.out,
-            self.full,
-            &self.backend,
-            &run_command,
-            &|id, n| eprintln!("{id}: {n} panel(s)"),
-        )?;
-        out.finish()?;
+        let spec = PaperSpec {
+            full: self.full,
+            backend: self.backend.clone(),
+        };
+        let dest = Dest {
+            force: self.force,
+            ..Dest::new(&self.out)
+        };
+        paper::run(&spec, &dest, &Figures, &run_command)?;
         println!(
             "wrote {} ({}): open {}",
             self.out.display(),

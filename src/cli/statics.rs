@@ -3,13 +3,15 @@
 
 use super::common::ParamArgs;
 use super::parse::{self, PointRange};
+use super::progress::Lines;
+use crate::products::driver::Dest;
 use crate::products::statics::{self, StaticsSpec};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
 /// Arguments of `magpend statics`.
-#[derive(Args, Debug, serde::Serialize)]
+#[derive(Args, Debug)]
 pub struct StaticsCmd {
     #[command(flatten)]
     params: ParamArgs,
@@ -31,41 +33,29 @@ pub struct StaticsCmd {
     search_max: f64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-statics")]
-    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
-    #[serde(skip)]
     force: bool,
 }
 
 impl StaticsCmd {
     /// Computes everything, writes the outputs and prints each model's active zone and threshold.
     pub fn run(&self) -> Result<()> {
-        let p = self.params.load()?;
-        for (flag, v, most) in [
-            ("theta-max", self.theta_max, 100.0),
-            ("search-max", self.search_max, 100.0),
-        ] {
-            if v > most {
-                anyhow::bail!(
-                    "--{flag} {} rad is too large: expected at most {most} rad",
-                    crate::io::text::num(v)
-                );
-            }
-        }
         let spec = StaticsSpec {
+            params: self.params.load()?,
             i_range: self.i_range,
             torque_current: self.torque_current,
             potential_currents: self.potential_currents.clone(),
             theta_max: self.theta_max,
             search_max: self.search_max,
         };
-        let settings = super::common::run_settings(self, &p)?;
-        let out = crate::io::outdir::claim_run(&self.out, "statics", &settings, self.force)?;
-        let found = statics::run(&self.out, &p, &spec)?;
-        out.finish()?;
+        let dest = Dest {
+            force: self.force,
+            ..Dest::new(&self.out)
+        };
+        let found = statics::run(&spec, &dest, &Lines)?;
         for s in &found {
             let (sym, nu) = (s.model.symbol(), s.numeric);
             match s.closed_form {

@@ -51,8 +51,9 @@ impl crate::choice::Choice for Backend {
     }
 }
 
-/// Everything needed to build an engine.
-#[derive(Clone, Debug)]
+/// Everything needed to build an engine (recorded in a product's `meta.json` as the engine asked
+/// for, beside the one that computed).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct EngineChoice {
     /// The backend.
     pub backend: Backend,

@@ -1,11 +1,12 @@
 //! The `magpend` command lines that reproduce what the page shows (its "copy command" buttons):
 //! `map` for a view, `simulate` for a clicked cell's trajectory, `basins` for its basins. Every
-//! setting that decides the result is spelled out, so the command does not depend on defaults.
+//! setting that decides the result is spelled out, so the command does not depend on defaults;
+//! the physics and plan flags are those the CLI parses ([`crate::job::flags`]).
 
 use super::compute::{BasinsRequest, TrajectoryRequest};
 use crate::job::tiles::Tiling;
-use crate::job::{AxisSpec, Plan, Transient};
-use crate::model::{CurrentKind, Params};
+use crate::job::{flags, AxisSpec, Plan};
+use crate::model::Params;
 use crate::products::map::MapSpec;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -65,6 +66,17 @@ impl Command {
         self.0.push(name.to_string());
     }
 
+    /// The flags of [`crate::job::flags`], in order.
+    fn flags(&mut self, list: Vec<flags::Flag>) {
+        for (name, value) in list {
+            let name = format!("--{name}");
+            match value {
+                Some(v) => self.flag(&name, v),
+                None => self.switch(&name),
+            }
+        }
+    }
+
     fn finish(self) -> String {
         self.0.join(" ")
     }
@@ -89,37 +101,13 @@ fn dynamics(c: &mut Command, spec: &MapSpec, plan: &Plan, params: Option<&Path>)
     if let Some(p) = params {
         c.flag("--params", p.display());
     }
-    c.flag("--model", spec.model.name());
-    c.flag("--current", spec.current.name());
-    if spec.current == CurrentKind::Square {
-        c.flag("--duty", spec.duty);
-    }
-    c.flag("--dt-max", plan.dt_max);
-    c.flag("--min-steps", plan.min_steps);
+    c.flags(flags::physics(spec.model, spec.current, spec.duty));
+    c.flags(flags::steps(plan));
 }
 
 /// The plan flags (transient, window, tolerances; `--lyapunov` when `lyapunov`).
 fn plan_flags(c: &mut Command, plan: &Plan, lyapunov: bool) {
-    match plan.transient {
-        Transient::Fixed { periods } => c.flag("--transient", periods),
-        Transient::Adaptive {
-            min_periods,
-            max_periods,
-            max_time,
-            check_every,
-        } => {
-            c.flag("--min-periods", min_periods);
-            c.flag("--max-periods", max_periods);
-            c.flag("--max-time", max_time);
-            c.flag("--check-every", check_every);
-        }
-    }
-    c.flag("--samples", plan.samples);
-    c.flag("--tol-theta", plan.tol.theta);
-    c.flag("--tol-omega", plan.tol.omega);
-    if lyapunov {
-        c.switch("--lyapunov");
-    }
+    c.flags(flags::plan(&Plan { lyapunov, ..*plan }));
 }
 
 /// `magpend map` reproducing the map of `spec` under `plan` with `tiling`, into `out`.

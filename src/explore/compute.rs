@@ -169,7 +169,7 @@ pub fn compute_map(
     let outcome = if dir.join("meta.json").is_file() {
         let manifest = map::manifest(spec, plan, engine, observer.tiling, Shard::ALL);
         let store = RunDir::open(dir, manifest, false)?;
-        map::run(spec, plan, engine, &store, Shard::ALL, &observer).map(|r| r.resumed)
+        map::run_tiles(spec, plan, engine, &store, Shard::ALL, &observer).map(|r| r.resumed)
     } else {
         let opts = DirRun {
             dir,
@@ -259,7 +259,7 @@ pub fn trajectory(
         },
         f: req.f,
         ic: req.ic,
-        transient: req.transient,
+        transient_periods: req.transient,
         periods: req.periods,
         n,
     };

@@ -3,6 +3,28 @@
 use crate::model::{CurrentKind, Params, TorqueModel};
 use serde::{Deserialize, Serialize};
 
+/// The working point of the commands at one point of the plane (`simulate`, `basins`, `orbit`;
+/// the fixed frequency of an I_m sweep): f = 3.2 Hz, as in the paper's Figs 6–8, Hz.
+pub const DEFAULT_F: f64 = 3.2;
+/// The working current amplitude (Fig 6a: f = 3.2 Hz, I_m = 200 mA; the fixed amplitude of an f
+/// sweep), A.
+pub const DEFAULT_IM: f64 = 0.2;
+/// The initial condition (θ0 rad, ω0 rad/s) of a map's cells, a sweep's first step and a
+/// trajectory.
+pub const DEFAULT_IC: [f64; 2] = [0.1, 0.0];
+/// The paper plane's frequency axis (Figs 16, 17): 0.2–10 Hz in 48 cells.
+pub const DEFAULT_F_AXIS: AxisSpec = AxisSpec {
+    min: 0.2,
+    max: 10.0,
+    n: 48,
+};
+/// The paper plane's current axis (Figs 16, 17): 0–5 A in 48 cells.
+pub const DEFAULT_IM_AXIS: AxisSpec = AxisSpec {
+    min: 0.0,
+    max: 5.0,
+    n: 48,
+};
+
 /// A grid axis: `n` cells over `[min, max]`, values at cell centres.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AxisSpec {
@@ -12,6 +34,13 @@ pub struct AxisSpec {
     pub max: f64,
     /// Number of cells.
     pub n: usize,
+}
+
+impl std::fmt::Display for AxisSpec {
+    /// `MIN:MAX:N`, as [`crate::job::parse::axis`] reads it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}", self.min, self.max, self.n)
+    }
 }
 
 impl AxisSpec {

@@ -84,6 +84,11 @@ pub fn big_count(s: &str) -> Result<u64, String> {
     }
 }
 
+/// A comma-separated list `V1,V2,...`, each value read by `value` (e.g. [`positive`]).
+pub fn list(s: &str, value: impl Fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, String> {
+    s.split(',').map(value).collect()
+}
+
 /// An initial condition `THETA0,OMEGA0` (rad, rad/s).
 pub fn ic(s: &str) -> Result<[f64; 2], String> {
     let parts: Vec<&str> = s.split(',').collect();

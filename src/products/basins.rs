@@ -2,13 +2,16 @@
 //! assigned to an attractor (see [`crate::classify::attractor`]), and the outputs.
 
 use super::basin_metrics::{self, BasinMetrics, MetricsSpec};
+use super::driver::{self, Dest, ProductError};
 use crate::classify::attractor::{
     cluster, Attractor, AttractorKind, Clustering, Cycles, IdentityTolerance,
 };
+use crate::engine::select::EngineChoice;
 use crate::engine::{instance_steps, run_job, Engine, Progress};
 use crate::io::{self, npy};
 use crate::job::{AxisSpec, Instance, Job, Plan, Record};
 use crate::model::{CurrentKind, Params, TorqueModel};
+use crate::observe::Observer;
 use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
 use crate::render::palette::{Rgb, DIVERGED};
 use crate::trajectory::record_cycle;
@@ -426,19 +429,33 @@ fn finite(v: f64) -> Value {
     }
 }
 
-/// What `magpend basins` computes.
-#[derive(Clone, Debug)]
+/// What `magpend basins` computes (serialised, with the plan and the engine's identity, as the
+/// settings of its folder).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct BasinSpec {
-    /// Parameter set, model, current and duty (its instances are ignored).
-    pub base: Job,
-    /// The grid of initial conditions and the probes.
+    /// The parameter set.
+    pub params: Params,
+    /// Torque model.
+    pub model: TorqueModel,
+    /// Current shape (sine or square: basins need a forcing period).
+    pub current: CurrentKind,
+    /// Duty of the square current (0.5 for the others).
+    pub duty: f64,
+    /// The grid of initial conditions and the probes, at (f, I_m).
+    #[serde(flatten)]
     pub grid: BasinGrid,
     /// Attractor identity tolerances.
     pub tol: IdentityTolerance,
     /// The basin metrics to compute (`None`: none).
     pub metrics: Option<MetricsSpec>,
-    /// Whether to write the images (`basins --metrics-only` does not).
+    /// Whether to write the images (`basins --metrics-only` does not): not part of the run's
+    /// identity.
+    #[serde(skip)]
     pub images: bool,
+    /// The engine asked for, recorded in `meta.json` beside the engine that computed (`None`:
+    /// not recorded).
+    #[serde(skip)]
+    pub engine_choice: Option<EngineChoice>,
 }
 
 /// Why a basin picture cannot be computed.
@@ -454,37 +471,67 @@ pub struct TooManyCells {
     pub omega: usize,
 }
 
-/// Computes the basins of `spec` on `engine` and writes their outputs into `dir` (created if
-/// needed); `settings` (an object) joins the grid's in `meta.json`.
+impl BasinSpec {
+    /// Instances in all: the grid's cells, the probes and the metrics' ε-runs (the length of a
+    /// progress bar, and what the cost is counted for).
+    pub fn instances(&self) -> u64 {
+        let cells = self.grid.theta.n.saturating_mul(self.grid.omega.n);
+        let alpha_runs = self.metrics.as_ref().map_or(0, |m| {
+            (m.samples_for(cells) as u64).saturating_mul(m.epsilons.len() as u64)
+        });
+        (cells as u64)
+            .saturating_add(self.grid.probes.len() as u64)
+            .saturating_add(alpha_runs)
+    }
+
+    /// The grid's job (probes included).
+    pub fn job(&self) -> Job {
+        self.grid
+            .job(self.params.clone(), self.model, self.current, self.duty)
+    }
+}
+
+/// `magpend basins`: checks `spec` (current, duty, grid) and `plan`, checks the cost of every
+/// cell, probe and metrics run against `dest.max_steps` and the memory, claims `dest.dir` for
+/// `basins`, computes the basins on `engine` (progress to `observer`) and writes their outputs.
 pub fn run(
-    dir: &Path,
-    engine: &dyn Engine,
     spec: &BasinSpec,
     plan: &Plan,
-    settings: Value,
-    progress: &dyn Progress,
-) -> Result<BasinResult> {
-    if spec.base.current == CurrentKind::Dc {
-        return Err(super::NoForcingPeriod {
-            purpose: "for basins",
-        }
-        .into());
+    engine: &dyn Engine,
+    dest: &Dest<'_>,
+    observer: &dyn Observer,
+) -> Result<BasinResult, ProductError> {
+    if spec.current == CurrentKind::Dc {
+        return Err(ProductError::invalid(format!(
+            "--{}",
+            super::NoForcingPeriod {
+                purpose: "for basins",
+            }
+        )));
     }
+    driver::check_duty(spec.current, spec.duty)?;
+    driver::check_plan(plan)?;
     let g = &spec.grid;
     if (g.theta.n as u64).saturating_mul(g.omega.n as u64) > u32::MAX as u64 {
-        return Err(TooManyCells {
-            theta: g.theta.n,
-            omega: g.omega.n,
-        }
-        .into());
+        return Err(ProductError::invalid(
+            TooManyCells {
+                theta: g.theta.n,
+                omega: g.omega.n,
+            }
+            .to_string(),
+        ));
     }
-    crate::io::atomic::prepare_dir(dir)?;
-    let b = &spec.base;
-    let job = g.job(b.params.clone(), b.model, b.current, b.duty);
-    let mut res = compute(engine, &job, plan, g.clone(), spec.tol, progress)?;
+    let total = spec.instances();
+    driver::check_cost(plan, &[(g.f, total)], engine, total, dest.max_steps)?;
+    let mut identity = driver::settings_of(spec);
+    identity["plan"] = json!(plan);
+    identity["engine"] = engine.identity();
+    let out = driver::claim(dest, "basins", &identity)?;
+    let job = spec.job();
+    let mut res = compute(engine, &job, plan, g.clone(), spec.tol, observer)?;
     if let Some(m) = &spec.metrics {
         res.metrics = Some(basin_metrics::compute(
-            engine, &job, plan, &res, m, progress,
+            engine, &job, plan, &res, m, observer,
         )?);
     }
     let mut all = json!({
@@ -498,10 +545,13 @@ pub fn run(
         "probes": g.probes,
         "engine": res.engine,
     });
-    crate::io::sidecar::extend(&mut all, &settings);
+    if let Some(choice) = &spec.engine_choice {
+        crate::io::sidecar::extend(&mut all, &json!(choice));
+    }
     if let Some(m) = &spec.metrics {
         all["metrics"] = json!(m);
     }
-    write_outputs(dir, &job, plan, &res, spec.images, all)?;
+    write_outputs(dest.dir, &job, plan, &res, spec.images, all)?;
+    out.finish()?;
     Ok(res)
 }

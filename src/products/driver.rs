@@ -95,6 +95,16 @@ pub fn claim(dest: &Dest<'_>, product: &str, settings: &Value) -> Result<OutputD
     )?)
 }
 
+/// An input that cannot be read (a file named by the spec) as a refusal, its causes on one line.
+pub fn invalid_input(e: anyhow::Error) -> ProductError {
+    ProductError::Invalid(format!("{e:#}"))
+}
+
+/// `value` (a spec, a product's settings) as the JSON recorded in a folder's marker.
+pub fn settings_of(value: &impl serde::Serialize) -> Value {
+    serde_json::to_value(value).expect("product settings serialise")
+}
+
 /// Checks the cost of `groups` (`(f, instances at f)`) under `plan` on `engine` with `kept`
 /// records held for the outputs, against `max_steps` and the memory available (see
 /// [`crate::job::cost`]).
@@ -112,4 +122,74 @@ pub fn check_cost(
         kept,
         &Limits::machine(max_steps),
     )
+}
+
+/// Refuses a plan that cannot classify anything: fewer than 2 samples, or an adaptive transient
+/// whose most periods are below its least (the CLI's words: `--samples`, `--max-periods`).
+pub fn check_plan(plan: &Plan) -> Result<(), ProductError> {
+    if plan.samples < 2 {
+        return Err(ProductError::invalid(format!(
+            "--samples {} is too few: expected at least 2 (and 20 to test periods up to 10)",
+            plan.samples
+        )));
+    }
+    if let crate::job::Transient::Adaptive {
+        min_periods,
+        max_periods,
+        ..
+    } = plan.transient
+    {
+        if max_periods < min_periods {
+            return Err(ProductError::invalid(format!(
+                "--max-periods {max_periods} is below --min-periods {min_periods}: expected max >= min"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a duty with a current that has none (the duty is the square current's; 0.5 is the
+/// default every current accepts).
+pub fn check_duty(current: crate::model::CurrentKind, duty: f64) -> Result<(), ProductError> {
+    if duty != 0.5 && current != crate::model::CurrentKind::Square {
+        return Err(ProductError::invalid(format!(
+            "--duty {} applies to --current square only, not {}: expected no --duty with it",
+            crate::io::text::num(duty),
+            current.name()
+        )));
+    }
+    Ok(())
+}
+
+/// Steps per period at `f` with the step rule (`dt_max`, `min_steps`), refused as a cost when
+/// the step counter cannot hold them.
+pub fn steps_per_period(
+    f: f64,
+    dt_max: f64,
+    min_steps: u32,
+) -> Result<crate::integrate::StepsPerPeriod, ProductError> {
+    Ok(cost::steps_per_period(f, dt_max, min_steps)?)
+}
+
+/// Refuses a point range (`--NAME MIN:MAX:N`, both ends included) of fewer than 2 or more than
+/// [`crate::job::parse::MAX_POINTS`] points, or whose ends are not finite and ascending: what the
+/// CLI's parser refuses, for callers that build the range themselves.
+pub fn check_points(range: &crate::job::PointRange, flag: &str) -> Result<(), ProductError> {
+    // Display of f64 reads back to the same value.
+    let text = format!("{}:{}:{}", range.min, range.max, range.n);
+    crate::job::parse::point_range(&text)
+        .map(|_| ())
+        .map_err(|e| ProductError::invalid(format!("--{flag}: {e}")))
+}
+
+/// Refuses `steps` instance-steps above `max_steps` (products whose cost is not a plan's).
+pub fn check_steps(steps: u64, max_steps: u64) -> Result<(), ProductError> {
+    if steps > max_steps {
+        return Err(CostError::TooManySteps {
+            steps,
+            limit: max_steps,
+        }
+        .into());
+    }
+    Ok(())
 }

@@ -3,6 +3,7 @@
 //! numerical Galerkin balance of the same truncated equation, and optionally simulated amplitudes
 //! (`hb.csv`, `hb.png`, `meta.json`). The numerics are in [`crate::analysis::harmonic_balance`].
 
+use super::driver::{self, Dest, ProductError};
 use crate::analysis::harmonic_balance::{
     self as hb, galerkin, printed_square, simulated_amplitude, A2Reading, Drive, HbSolution, Omega,
 };
@@ -10,6 +11,7 @@ use crate::integrate::StepsPerPeriod;
 use crate::io;
 use crate::job::PointRange;
 use crate::model::{CurrentKind, Params, TorqueModel};
+use crate::observe::Observer;
 use crate::orbit::exact::{exact_curves, ExactCurve, ExactCurves, ExactPoint};
 use crate::orbit::{BranchSettings, OrbitError, Strobe};
 use crate::render::plot::{write_png, Mark, XyFigure};
@@ -23,7 +25,7 @@ use std::path::Path;
 /// Simulated time discarded before measuring, seconds (periodic orbits contract at 0.15–0.25 1/s).
 pub const DEFAULT_TRANSIENT_SECONDS: f64 = 100.0;
 
-/// The simulations beside the balance.
+/// The simulations beside the balance, as integrated (made by [`HbSpec::simulation`]).
 #[derive(Clone, Copy, Debug)]
 pub struct HbSimulation {
     /// Torque model of the simulations.
@@ -31,26 +33,38 @@ pub struct HbSimulation {
     /// Initial condition (θ0, ω0).
     pub ic: [f64; 2],
     /// Periods discarded before measuring.
-    pub transient: u64,
+    pub transient_periods: u64,
     /// Periods measured.
     pub periods: u32,
     /// Steps per period.
     pub n: StepsPerPeriod,
 }
 
-/// What `magpend hb` computes.
-#[derive(Clone, Debug)]
+/// What `magpend hb` computes (the settings of its folder, too).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct HbSpec {
+    /// The parameter set.
+    pub params: Params,
     /// `sine` (eqs. 18–21) or `square` (eqs. 122–127, duty 0.5).
     pub current: CurrentKind,
     /// Duty of the square current (must be 0.5, the duty of eq. 122).
     pub duty: f64,
     /// Forcing frequency, Hz.
     pub f: f64,
-    /// The current amplitudes, A.
-    pub im: PointRange,
-    /// The simulation settings (recorded even when not simulating).
-    pub simulation: HbSimulation,
+    /// The current amplitudes, A (both ends included).
+    pub im_range: PointRange,
+    /// Torque model of the simulations (the balance is of model charges).
+    pub model: TorqueModel,
+    /// Initial condition of the simulations (`None`: [`HbSpec::default_ic`] of the current).
+    pub ic: Option<[f64; 2]>,
+    /// Simulated time discarded before measuring, s (rounded up to whole periods).
+    pub transient_seconds: f64,
+    /// Periods over which θm and the mean are measured.
+    pub periods: u32,
+    /// Largest RK4 step of the simulations, s.
+    pub dt_max: f64,
+    /// Least steps per period of the simulations.
+    pub min_steps: u32,
     /// Whether to simulate every I_m.
     pub simulate: bool,
     /// Whether to add the exact branches ([`exact`]): periodic orbits from the simulation's
@@ -65,15 +79,15 @@ pub const EXACT_SEEDS: usize = 5;
 /// The exact branches of `spec`: from [`EXACT_SEEDS`] I_m values spread over the range, each run
 /// from the simulation's initial condition for its transient, the orbits reached continued in I_m
 /// over the range by pseudo-arclength (θm, mean θ and stability along each).
-pub fn exact(p: &Params, spec: &HbSpec) -> Result<ExactCurves, OrbitError> {
-    let s = spec.simulation;
+pub fn exact(spec: &HbSpec, s: &HbSimulation) -> Result<ExactCurves, OrbitError> {
     let current = crate::model::Current {
         kind: spec.current,
-        amplitude: spec.im.min,
+        amplitude: spec.im_range.min,
         duty: spec.duty,
     };
-    let map = Strobe::new(p.clone(), s.model, current, spec.f, s.n)?;
-    let (lo, hi) = (spec.im.min.min(spec.im.max), spec.im.min.max(spec.im.max));
+    let map = Strobe::new(spec.params.clone(), s.model, current, spec.f, s.n)?;
+    let im = spec.im_range;
+    let (lo, hi) = (im.min.min(im.max), im.min.max(im.max));
     let seeds: Vec<(f64, [f64; 2])> = (0..EXACT_SEEDS)
         .map(|k| (lo + (hi - lo) * (k as f64 + 0.5) / EXACT_SEEDS as f64, s.ic))
         .collect();
@@ -81,7 +95,7 @@ pub fn exact(p: &Params, spec: &HbSpec) -> Result<ExactCurves, OrbitError> {
         &map,
         &seeds,
         (lo, hi),
-        s.transient,
+        s.transient_periods,
         &BranchSettings::default(),
     ))
 }
@@ -135,6 +149,19 @@ impl HbSpec {
         (seconds * f).ceil() as u64
     }
 
+    /// The simulations as integrated: steps per period from the step rule (refused as a cost
+    /// when the clock cannot hold them), the transient in whole periods.
+    pub fn simulation(&self) -> Result<HbSimulation, ProductError> {
+        Ok(HbSimulation {
+            model: self.model,
+            ic: self.ic.unwrap_or(HbSpec::default_ic(self.current)),
+            transient_periods: HbSpec::transient_periods(self.transient_seconds, self.f),
+            periods: self.periods,
+            n: driver::steps_per_period(self.f, self.dt_max, self.min_steps)?,
+        })
+    }
+
+    /// Refuses a current without a balance and a duty that is not eq. 122's.
     fn check(&self) -> Result<(), HbError> {
         match self.current {
             CurrentKind::Dc => Err(HbError::NoBalance),
@@ -144,10 +171,11 @@ impl HbSpec {
     }
 }
 
-/// Computes the table of `spec` (rows in parallel over I_m).
-pub fn compute(p: &Params, spec: &HbSpec) -> Result<HbTable, HbError> {
+/// Computes the table of `spec` with the simulations `sim` (rows in parallel over I_m).
+pub fn compute(spec: &HbSpec, sim: &HbSimulation) -> Result<HbTable, HbError> {
     spec.check()?;
-    let ims = spec.im.points();
+    let p = &spec.params;
+    let ims = spec.im_range.points();
     let f = spec.f;
     let (w_forcing, w_response) = (Omega::Forcing.value(f), Omega::Response.value(f));
     let (mut header, mut rows): (Vec<&'static str>, Vec<Vec<f64>>) = match spec.current {
@@ -211,7 +239,7 @@ pub fn compute(p: &Params, spec: &HbSpec) -> Result<HbTable, HbError> {
         ),
     };
     if spec.simulate {
-        let s = spec.simulation;
+        let s = *sim;
         header.extend(["sim_theta_m_rad", "sim_mean_theta_rad"]);
         let sims: Vec<(f64, f64)> = ims
             .par_iter()
@@ -225,7 +253,7 @@ pub fn compute(p: &Params, spec: &HbSpec) -> Result<HbTable, HbError> {
                     },
                     f,
                     ic: s.ic,
-                    transient: s.transient,
+                    transient_periods: s.transient_periods,
                     periods: s.periods as u64,
                     n: s.n,
                 };
@@ -247,33 +275,80 @@ pub fn compute(p: &Params, spec: &HbSpec) -> Result<HbTable, HbError> {
     Ok(HbTable { header, rows })
 }
 
-/// Computes `spec` and writes `hb.csv`, `hb.png` and `meta.json` into `dir` (created if needed).
-pub fn run(dir: &Path, p: &Params, spec: &HbSpec) -> anyhow::Result<HbTable> {
+impl From<HbError> for ProductError {
+    fn from(e: HbError) -> Self {
+        match e {
+            HbError::NoBalance => ProductError::invalid(format!("--{e}")),
+            HbError::Duty { duty } => ProductError::invalid(format!(
+                "--duty {duty} is not the duty of eq. 122: expected 0.5 for hb"
+            )),
+            HbError::Diverged { .. } => {
+                ProductError::Failed(anyhow::anyhow!("hb --simulate: {e} (--ic)"))
+            }
+        }
+    }
+}
+
+/// `magpend hb`: checks `spec` (current, duty, steps per period, the simulations' cost against
+/// `dest.max_steps`), claims `dest.dir` for `hb` and writes `hb.csv`, `hb.png`, `meta.json` (and
+/// `exact.csv`) there.
+///
+/// No plan and no engine: the balance is solved, and the simulations beside it are single
+/// trajectories on the CPU f64 reference path with the spec's step rule and fixed transient.
+pub fn run(
+    spec: &HbSpec,
+    dest: &Dest<'_>,
+    observer: &dyn Observer,
+) -> Result<HbTable, ProductError> {
+    driver::check_duty(spec.current, spec.duty)?;
+    driver::check_points(&spec.im_range, "im-range")?;
+    let sim = spec.simulation()?;
     spec.check()?;
-    io::atomic::prepare_dir(dir)?;
-    let table = compute(p, spec)?;
+    let steps = if spec.simulate {
+        let per_run = (sim.transient_periods as u128 + sim.periods as u128) * sim.n.get() as u128;
+        let steps = u64::try_from(per_run * spec.im_range.n as u128).unwrap_or(u64::MAX);
+        driver::check_steps(steps, dest.max_steps)?;
+        steps
+    } else {
+        0
+    };
+    let out = driver::claim(dest, "hb", &driver::settings_of(spec))?;
+    let table = write(dest.dir, spec, &sim)?;
+    observer.done(spec.im_range.n as u64, steps);
+    out.finish()?;
+    Ok(table)
+}
+
+/// Computes `spec` and writes `hb.csv`, `hb.png`, `meta.json` (and `exact.csv`) into `dir`.
+fn write(dir: &Path, spec: &HbSpec, sim: &HbSimulation) -> Result<HbTable, ProductError> {
+    let p = &spec.params;
+    let table = compute(spec, sim)?;
     io::csv::write_table(
         &dir.join("hb.csv"),
         &table.header,
         table.rows.iter().cloned(),
     )?;
-    let exact = spec.exact.then(|| exact(p, spec)).transpose()?;
+    let exact = spec
+        .exact
+        .then(|| exact(spec, sim))
+        .transpose()
+        .map_err(anyhow::Error::from)?;
     if let Some(e) = &exact {
         write_exact_csv(&dir.join("exact.csv"), e)?;
     }
     figure(dir, spec, &table.rows, exact.as_ref())?;
-    let s = spec.simulation;
+    let s = sim;
     io::sidecar::write(
         &dir.join("meta.json"),
         p,
         json!({
             "command": "hb",
             "settings": {
-                "current": spec.current, "f_Hz": spec.f, "im_range_A": spec.im,
+                "current": spec.current, "f_Hz": spec.f, "im_range_A": spec.im_range,
                 "im_range_convention": "N points from MIN to MAX, both ends included",
                 "simulate": spec.simulate, "simulation_model": s.model,
                 "ic": {"theta0_rad": s.ic[0], "omega0_rad_per_s": s.ic[1]},
-                "transient_periods": s.transient, "transient_s": s.transient as f64 / spec.f,
+                "transient_periods": s.transient_periods, "transient_s": s.transient_periods as f64 / spec.f,
                 "measured_periods": s.periods, "steps_per_period": s.n.get(),
                 "exact": spec.exact, "exact_seeds": EXACT_SEEDS,
             },
@@ -403,7 +478,7 @@ fn figure(
             ),
     };
     if spec.simulate {
-        let m = spec.simulation.model.name();
+        let m = spec.model.name();
         fig = fig.with(
             col(last),
             Mark::Dots(4),

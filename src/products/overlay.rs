@@ -10,15 +10,17 @@
 //!   within [`WITHIN_CELLS`] cells of a period-doubling curve
 //!   ([`crate::analysis::boundary_agreement`]).
 
+use super::driver::{self, Dest, ProductError};
 use super::map::figures::{self, Frame, Uncertain};
 use super::map::{load_map, read_grid};
 use crate::analysis::boundary_agreement::{agreement, Grid, PairAgreement};
+use crate::observe::Observer;
 use crate::orbit::BifurcationKind;
 use crate::render::overlay::{Dash, Overlay, OverlayCurve};
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Serialize;
 use serde_json::{json, Value};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Boundary pairs this close to a period-doubling curve, in cells, count as explained by it.
 pub const WITHIN_CELLS: f64 = 1.5;
@@ -288,25 +290,50 @@ pub fn draw_in_place(dir: &Path, curves_file: &Path, curves: &[TracedCurve]) -> 
     Ok(report)
 }
 
-/// `magpend overlay`: draws the curves of `curves_file` over the map in `map_dir` into `out`
-/// (figures and `overlay.json`).
-pub fn run(map_dir: &Path, curves_file: &Path, out: &Path) -> Result<MapOverlay> {
-    let curves = read_curves(curves_file)?;
-    let map = load_map(map_dir)?;
-    let report = draw(map_dir, &curves, out)?;
+/// What `magpend overlay` draws (the settings of its folder, too).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OverlaySpec {
+    /// The map directory (written by `magpend map` or `magpend merge`).
+    pub map: PathBuf,
+    /// The curves (curves.json of `magpend curves`), in the map's (f, I_m) plane.
+    pub curves: PathBuf,
+}
+
+/// `magpend overlay`: reads the curves of `spec.curves`, claims `dest.dir` for `overlay` (which
+/// must not be the map directory) and draws the curves over the map's figures there, with
+/// `overlay.json`.
+///
+/// No plan, no engine and no cost: nothing is integrated, figures are redrawn from the map's
+/// arrays.
+pub fn run(
+    spec: &OverlaySpec,
+    dest: &Dest<'_>,
+    _observer: &dyn Observer,
+) -> Result<MapOverlay, ProductError> {
+    if dest.dir == spec.map {
+        return Err(ProductError::invalid(format!(
+            "--out {} is the map directory: expected another folder (or draw the curves while mapping with `map --overlay`)",
+            dest.dir.display()
+        )));
+    }
+    let curves = read_curves(&spec.curves).map_err(driver::invalid_input)?;
+    let out = driver::claim(dest, "overlay", &driver::settings_of(spec))?;
+    let map = load_map(&spec.map)?;
+    let report = draw(&spec.map, &curves, dest.dir)?;
     crate::io::sidecar::write(
-        &out.join("overlay.json"),
+        &dest.dir.join("overlay.json"),
         &map.spec.params,
         json!({
             "command": "overlay",
             "settings": {
-                "map_dir": map_dir.display().to_string(),
+                "map_dir": spec.map.display().to_string(),
                 "map": map.spec.settings(),
                 "within_cells": WITHIN_CELLS,
             },
-            "overlay": report.to_json(curves_file),
+            "overlay": report.to_json(&spec.curves),
         }),
     )?;
+    out.finish()?;
     Ok(report)
 }
 

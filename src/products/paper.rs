@@ -4,6 +4,8 @@
 //! panels' commands are run by the caller ([`run`] takes the runner), so this module knows their
 //! arguments and outputs, not the command line.
 
+use super::driver::{self, Dest, ProductError};
+use crate::observe::{Event, Observer};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -170,16 +172,58 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// Makes every figure into `out`: `run_panel(args, dir)` runs one panel's `magpend` arguments
-/// with outputs into `dir`; `on_figure(id, panels)` is told before each figure.
+/// What `magpend paper` makes (the settings of its folder, too).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PaperSpec {
+    /// High resolution (256×256 maps of [`FULL_ENSEMBLE`] runs per cell, 200-point curves)
+    /// instead of the quick one.
+    pub full: bool,
+    /// Backend of the maps (`magpend map --backend`): `auto`, `cpu` or `gpu`.
+    pub backend: String,
+}
+
+/// `magpend paper`: checks the backend, claims `dest.dir` for `paper` and makes every figure
+/// there: `run_panel(args, dir)` runs one panel's `magpend` arguments with outputs into `dir`;
+/// each figure is announced to `observer` ([`Event::Note`]), which is asked for a stop between
+/// figures.
+///
+/// No plan and no engine: each panel is a command of its own (run by the caller, which knows the
+/// command line), whose run checks its own cost and claims its own folder under `runs/`.
 pub fn run(
-    out: &Path,
-    full: bool,
-    backend: &str,
+    spec: &PaperSpec,
+    dest: &Dest<'_>,
+    observer: &dyn Observer,
     run_panel: &dyn Fn(&[String], &Path) -> Result<()>,
-    on_figure: &dyn Fn(&str, usize),
+) -> Result<(), ProductError> {
+    use crate::choice::Choice;
+    use crate::engine::select::Backend;
+    if Backend::from_name(&spec.backend).is_none() {
+        let names: Vec<&str> = Backend::ALL.iter().map(|b| b.name()).collect();
+        return Err(ProductError::invalid(format!(
+            "--backend '{}' is not a backend: expected one of {}",
+            crate::io::text::truncate(&spec.backend, 40),
+            names.join(", ")
+        )));
+    }
+    let claimed = driver::claim(dest, "paper", &driver::settings_of(spec))?;
+    write(dest.dir, spec, observer, run_panel).map_err(|e| match e.downcast::<ProductError>() {
+        Ok(interrupted) => interrupted,
+        Err(e) => ProductError::Failed(e),
+    })?;
+    claimed.finish()?;
+    Ok(())
+}
+
+/// Makes every figure of `spec` into `out`.
+fn write(
+    out: &Path,
+    spec: &PaperSpec,
+    observer: &dyn Observer,
+    run_panel: &dyn Fn(&[String], &Path) -> Result<()>,
 ) -> Result<()> {
-    crate::io::atomic::prepare_dir(out)?;
+    let full = spec.full;
+    let figures = figures(full, &spec.backend);
+    let total = figures.len();
     let work = out.join("runs");
     let mode = if full { "full" } else { "quick" };
     let mut html = String::new();
@@ -191,8 +235,18 @@ pub fn run(
              <p>Mode: {mode}. Each panel is the output of the command shown; its full settings are in <code>runs/NAME/meta.json</code>.</p>",
             env!("CARGO_PKG_VERSION")
         )?;
-    for fig in figures(full, backend) {
-        on_figure(fig.id, fig.panels.len());
+    for (done, fig) in figures.into_iter().enumerate() {
+        if observer.stop_requested() {
+            return Err(ProductError::Interrupted {
+                done,
+                total,
+                unit: "figures",
+            }
+            .into());
+        }
+        observer.event(&Event::Note {
+            text: &format!("{}: {} panel(s)", fig.id, fig.panels.len()),
+        });
         writeln!(html, "<h2>{}</h2><p>{}</p>", fig.id, escape(fig.caption))?;
         let mut caption = format!("{}: {}\n", fig.id, fig.caption);
         for p in &fig.panels {

@@ -3,12 +3,14 @@
 //! barriers (Fig 5, eqs. 15–17): CSV tables, `torque.png`, `equilibria.png`, `eigenvalues.png`,
 //! `potential.png`, `meta.json`. The numerics are in [`crate::analysis`].
 
+use super::driver::{self, Dest, ProductError};
 use crate::analysis::equilibria::{self, Equilibrium};
 use crate::analysis::torque_shape::ActiveZone;
 use crate::analysis::{potential, torque_shape};
 use crate::io;
 use crate::job::PointRange;
 use crate::model::{Params, TorqueModel};
+use crate::observe::Observer;
 use crate::render::plot::{write_png, Mark, XyFigure};
 use anyhow::Result;
 use plotters::style::RGBColor;
@@ -33,9 +35,11 @@ fn models() -> impl Iterator<Item = (TorqueModel, RGBColor)> {
         .map(|m| (m, COLOURS[m.index() % COLOURS.len()]))
 }
 
-/// What `magpend statics` computes.
-#[derive(Clone, Debug)]
+/// What `magpend statics` computes (the settings of its folder, too).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct StaticsSpec {
+    /// The parameter set.
+    pub params: Params,
     /// Constant currents I for equilibria, eigenvalues and barriers, A (both ends included).
     pub i_range: PointRange,
     /// Constant current of torque.png, A.
@@ -61,9 +65,54 @@ pub struct ModelStatics {
     pub pitchfork: f64,
 }
 
-/// Writes every output of `spec` into `dir` (created if needed); returns each model's findings.
-pub fn run(dir: &Path, p: &Params, spec: &StaticsSpec) -> Result<Vec<ModelStatics>> {
-    io::atomic::prepare_dir(dir)?;
+/// Largest θ half-width of the figures and of the equilibrium search, rad.
+pub const MAX_THETA: f64 = 100.0;
+
+impl StaticsSpec {
+    /// Refuses ranges that cannot be drawn or searched: a θ half-width above [`MAX_THETA`], a
+    /// current range of fewer than 2 or more than [`crate::job::parse::MAX_POINTS`] points.
+    pub fn check(&self) -> Result<(), ProductError> {
+        for (flag, v) in [
+            ("theta-max", self.theta_max),
+            ("search-max", self.search_max),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(ProductError::invalid(format!(
+                    "--{flag} {} is out of range: expected a finite number > 0",
+                    crate::io::text::num(v)
+                )));
+            }
+            if v > MAX_THETA {
+                return Err(ProductError::invalid(format!(
+                    "--{flag} {} rad is too large: expected at most {MAX_THETA} rad",
+                    crate::io::text::num(v)
+                )));
+            }
+        }
+        driver::check_points(&self.i_range, "i-range")
+    }
+}
+
+/// `magpend statics`: checks `spec`, claims `dest.dir` for `statics` and writes every output
+/// there; returns each model's findings.
+///
+/// No plan, no engine and no cost: nothing is integrated (equilibria, eigenvalues and
+/// potentials are closed forms and root searches, [`crate::analysis`]).
+pub fn run(
+    spec: &StaticsSpec,
+    dest: &Dest<'_>,
+    _observer: &dyn Observer,
+) -> Result<Vec<ModelStatics>, ProductError> {
+    spec.check()?;
+    let out = driver::claim(dest, "statics", &driver::settings_of(spec))?;
+    let found = write(dest.dir, spec)?;
+    out.finish()?;
+    Ok(found)
+}
+
+/// Writes every output of `spec` into `dir`; returns each model's findings.
+fn write(dir: &Path, spec: &StaticsSpec) -> Result<Vec<ModelStatics>> {
+    let p = &spec.params;
     let s = Statics { spec, out: dir };
     let currents = spec.i_range.points();
     let thetas = theta_axis(spec.theta_max);

@@ -1,10 +1,13 @@
 //! One trajectory as `magpend simulate` delivers it: the recorded window ([`crate::trajectory`]),
 //! its spectrum and dominant peaks ([`compute`]), and its outputs ([`write_outputs`]):
-//! `trajectory.csv`, `poincare.csv`, `phase.png`, `spectrum.png`, `meta.json`.
+//! `trajectory.csv`, `poincare.csv`, `phase.png`, `spectrum.png`, `meta.json`. [`run`] is the
+//! whole product: checks, cost, folder claim, computation and outputs.
 
+use super::driver::{self, Dest, ProductError};
 use crate::analysis::spectrum::{amplitude_spectrum, dominant_peaks, Peak, Spectrum};
 use crate::io;
-use crate::model::Params;
+use crate::model::{Current, CurrentKind, Params, TorqueModel};
+use crate::observe::Observer;
 use crate::render::plot::{write_png, Mark, XyFigure};
 use crate::trajectory::{simulate, Trajectory, TrajectorySpec};
 use plotters::style::RGBColor;
@@ -25,17 +28,77 @@ pub fn default_transient(f: f64) -> u64 {
     ((DEFAULT_TRANSIENT_SECONDS * f).ceil() as u64).max(100)
 }
 
-/// What `magpend simulate` computes and records.
-#[derive(Clone, Copy, Debug)]
-pub struct Simulation {
-    /// The trajectory.
-    pub spec: TrajectorySpec,
-    /// Largest RK4 step the steps per period came from, s (recorded in `meta.json`).
+/// What `magpend simulate` computes and records (the settings of its folder, too).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SimulateSpec {
+    /// The parameter set.
+    pub params: Params,
+    /// Torque model.
+    pub model: TorqueModel,
+    /// Current shape.
+    pub current: CurrentKind,
+    /// Duty of the square current (0.5 for the others).
+    pub duty: f64,
+    /// Forcing frequency, Hz (for `dc`, the stroboscopic sampling frequency).
+    pub f: f64,
+    /// Current amplitude, A (for `dc`, the constant current).
+    pub im: f64,
+    /// Initial (θ, ω), rad and rad/s.
+    pub ic: [f64; 2],
+    /// Periods integrated before recording (`None`: [`default_transient`] at `f`).
+    pub transient_periods: Option<u64>,
+    /// Periods recorded.
+    pub periods: u64,
+    /// Largest RK4 step, s.
     pub dt_max: f64,
-    /// Least steps per period the steps per period came from (recorded).
+    /// Least steps per period.
     pub min_steps: u32,
     /// Rows per period written to `trajectory.csv` (every step when N is smaller).
     pub csv_rows_per_period: u32,
+}
+
+impl SimulateSpec {
+    /// The defaults of `magpend simulate` at (`f`, `im`): Table 1, model charges, sine current,
+    /// from (0.1, 0), the default transient, 100 periods recorded, the default step rule.
+    pub fn new(f: f64, im: f64) -> Self {
+        SimulateSpec {
+            params: Params::paper(),
+            model: TorqueModel::Charges,
+            current: CurrentKind::Sine,
+            duty: 0.5,
+            f,
+            im,
+            ic: crate::job::DEFAULT_IC,
+            transient_periods: None,
+            periods: 100,
+            dt_max: crate::integrate::clock::DEFAULT_DT_MAX,
+            min_steps: crate::integrate::clock::DEFAULT_MIN_STEPS,
+            csv_rows_per_period: 200,
+        }
+    }
+
+    /// The trajectory to integrate, after the checks of [`run`] (duty, steps per period, periods
+    /// recorded, [`MAX_STEPS`]).
+    pub fn trajectory(&self) -> Result<TrajectorySpec, ProductError> {
+        driver::check_duty(self.current, self.duty)?;
+        let spec = TrajectorySpec {
+            model: self.model,
+            current: Current {
+                kind: self.current,
+                amplitude: self.im,
+                duty: self.duty,
+            },
+            f: self.f,
+            ic: self.ic,
+            transient_periods: self
+                .transient_periods
+                .unwrap_or_else(|| default_transient(self.f)),
+            periods: self.periods,
+            n: driver::steps_per_period(self.f, self.dt_max, self.min_steps)?,
+        };
+        check(&spec)?;
+        Ok(spec)
+    }
 }
 
 /// Why a trajectory was not delivered.
@@ -60,6 +123,20 @@ pub enum TrajectoryError {
     Diverged,
 }
 
+impl From<TrajectoryError> for ProductError {
+    fn from(e: TrajectoryError) -> Self {
+        match e {
+            TrajectoryError::NoPeriods { periods } => ProductError::invalid(format!(
+                "--periods {periods} records nothing: expected a whole number of periods >= 1"
+            )),
+            TrajectoryError::TooLong { .. } => ProductError::invalid(format!(
+                "{e}: reduce --transient/--periods or raise --dt-max"
+            )),
+            TrajectoryError::Diverged => ProductError::Failed(e.into()),
+        }
+    }
+}
+
 /// A computed trajectory with its spectrum.
 #[derive(Clone, Debug)]
 pub struct TrajectoryResult {
@@ -77,7 +154,7 @@ impl TrajectoryResult {
     /// Instance-steps integrated (transient and window).
     pub fn steps(spec: &TrajectorySpec) -> u64 {
         // Saturating: a huge transient (e.g. at f = 1e308 Hz) must not wrap to a small count.
-        (spec.n.get() as u64).saturating_mul(spec.transient.saturating_add(spec.periods))
+        (spec.n.get() as u64).saturating_mul(spec.transient_periods.saturating_add(spec.periods))
     }
 }
 
@@ -123,12 +200,24 @@ pub fn compute(
     })
 }
 
-/// Computes `sim` and writes its outputs into `dir` (created if needed).
-pub fn run(dir: &Path, params: &Params, sim: &Simulation) -> anyhow::Result<TrajectoryResult> {
-    check(&sim.spec)?;
-    io::atomic::prepare_dir(dir)?;
-    let res = compute(params, &sim.spec)?;
-    write_outputs(dir, params, sim, &res)?;
+/// `magpend simulate`: checks `spec` ([`SimulateSpec::trajectory`]) and its cost against
+/// `dest.max_steps`, claims `dest.dir` for `simulate`, integrates (CPU f64) and writes the outputs.
+///
+/// No plan and no engine: one trajectory is integrated step by step on the CPU f64 reference
+/// path (its step rule is the spec's `dt_max` and `min_steps`), not classified by an engine.
+pub fn run(
+    spec: &SimulateSpec,
+    dest: &Dest<'_>,
+    observer: &dyn Observer,
+) -> Result<TrajectoryResult, ProductError> {
+    let traj = spec.trajectory()?;
+    let steps = TrajectoryResult::steps(&traj);
+    driver::check_steps(steps, dest.max_steps)?;
+    let out = driver::claim(dest, "simulate", &driver::settings_of(spec))?;
+    let res = compute(&spec.params, &traj)?;
+    observer.done(1, steps);
+    write_outputs(dest.dir, spec, &traj, &res)?;
+    out.finish()?;
     Ok(res)
 }
 
@@ -136,11 +225,11 @@ pub fn run(dir: &Path, params: &Params, sim: &Simulation) -> anyhow::Result<Traj
 /// `spectrum.png` and `meta.json` of a computed trajectory into `dir`.
 pub fn write_outputs(
     dir: &Path,
-    params: &Params,
-    sim: &Simulation,
+    sim: &SimulateSpec,
+    spec: &TrajectorySpec,
     res: &TrajectoryResult,
 ) -> anyhow::Result<()> {
-    let spec = &sim.spec;
+    let params = &sim.params;
     let (tr, n) = (&res.trajectory, spec.n);
     let stride = (n.get() / sim.csv_rows_per_period).max(1) as usize;
     io::csv::write_table(
@@ -231,7 +320,7 @@ pub fn write_outputs(
                 "f_Hz": f,
                 "im_A": im,
                 "ic": {"theta0_rad": spec.ic[0], "omega0_rad_per_s": spec.ic[1]},
-                "transient_periods": spec.transient,
+                "transient_periods": spec.transient_periods,
                 "recorded_periods": spec.periods,
                 "steps_per_period": n.get(),
                 "dt_s": tr.dt,

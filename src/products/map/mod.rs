@@ -1,10 +1,13 @@
 //! The (f, I_m) periodicity map of the paper's Figs 16 and 17.
 //!
 //! - [`MapSpec`] (made by [`MapSpec::builder`]) says what is computed;
-//! - [`run`] is the resumable, sharded driver: tile by tile through an engine into a
+//! - [`run`] is `magpend map` as one call ([`MapRun`]: the map and its modes): checks, memory and
+//!   cost, folder claim, computation and outputs;
+//! - [`run_tiles`] is the resumable, sharded driver: tile by tile through an engine into a
 //!   [`crate::job::TileStore`] (the run directory on disk, or memory), reporting every finished
 //!   tile to the observer and stopping between tiles when it asks;
-//! - [`run_in_dir`] is `magpend map`: the run directory opened or resumed, the run, the outputs;
+//! - [`run_in_dir`] is the map on a run directory (opened or resumed, the run, the outputs)
+//!   without the product's claim and cost check, for a caller that owns the folder;
 //! - [`load_map`] reads a map directory back (spec, plan, arrays);
 //! - [`merge`] assembles the outputs of a sharded run from its shards' directories;
 //! - [`Ensemble`]: K instances per cell and the confidence outputs (`ensemble.rs`);
@@ -19,6 +22,7 @@ pub mod figures;
 mod floquet;
 mod merge;
 mod outputs;
+mod product;
 mod read;
 mod run;
 mod spec;
@@ -31,8 +35,12 @@ pub use ensemble::{
 pub use error::MapError;
 pub use figures::Frame;
 pub use floquet::{write_floquet, FloquetSummary};
-pub use merge::merge;
+pub use merge::{merge, MergeSpec};
 pub use outputs::{write_outputs, MapSummary, RecordBands, RunInfo, TileBands};
+pub use product::{run, MapReport, MapRun};
 pub use read::{load_map, read_grid, Layers, LoadedMap};
-pub use run::{check_memory, manifest, run, run_in_dir, DirOutcome, DirRun, RunReport};
+pub use run::{
+    check_memory, manifest, run_in_dir, run_tiles, shard_cells, tiling, DirOutcome, DirRun,
+    RunReport,
+};
 pub use spec::{MapSpec, MapSpecBuilder, SpecError, MAX_BLOCK_ROWS};

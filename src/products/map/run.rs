@@ -1,7 +1,9 @@
 //! The resumable, sharded map driver: tile by tile through an engine into a [`TileStore`],
 //! skipping the tiles the store already holds, stopping between tiles when the observer asks,
-//! retrying a failed tile once, reporting every finished tile to the observer. [`run_in_dir`] is
-//! the whole `magpend map` on a run directory: open (or resume) it, run, write the outputs.
+//! retrying a failed tile once, reporting every finished tile to the observer ([`run_tiles`]).
+//! [`run_in_dir`] is the map on a run directory: open (or resume) it, run, write the outputs —
+//! without the folder claim and the cost check of the product ([`super::run`]), for a caller
+//! that owns its folders (the explorer's cache).
 
 use super::floquet::{write_floquet, FloquetSummary};
 use super::outputs::{write_outputs, MapSummary, RunInfo, TileBands};
@@ -60,7 +62,7 @@ impl Observer for Counting<'_> {
 ///
 /// Every tile, computed or found, is reported as [`Event::TileDone`] with its cells and records,
 /// so an interactive caller can draw the map as it fills in.
-pub fn run(
+pub fn run_tiles(
     spec: &MapSpec,
     plan: &Plan,
     engine: &dyn Engine,
@@ -190,7 +192,7 @@ pub fn check_memory(spec: &MapSpec, ics: usize) -> Result<(), MapError> {
     }
 }
 
-/// How [`run_in_dir`] runs.
+/// How [`run_in_dir`] runs (the product's [`super::MapRun`] makes one).
 #[derive(Clone, Debug)]
 pub struct DirRun<'a> {
     /// The run directory, also where the outputs go.
@@ -210,27 +212,22 @@ pub struct DirRun<'a> {
     pub floquet: Option<NewtonSettings>,
 }
 
-impl DirRun<'_> {
-    /// The tiling of the run: blocks of `tile` cells, or of the engine's preferred size in
-    /// instances (divided by the ensemble's members per cell).
-    pub fn tiling(&self, spec: &MapSpec, engine: &dyn Engine) -> Tiling {
-        spec.tiling(
-            self.tile
-                .unwrap_or_else(|| (engine.tile_size() / spec.members()).max(1)),
-        )
-    }
+/// The tiling of a run: blocks of `tile` cells, or of the engine's preferred size in instances
+/// (divided by the ensemble's members per cell).
+pub fn tiling(spec: &MapSpec, engine: &dyn Engine, tile: Option<usize>) -> Tiling {
+    spec.tiling(tile.unwrap_or_else(|| (engine.tile_size() / spec.members()).max(1)))
+}
 
-    /// Cells of the shard this run computes (e.g. the length of a progress bar).
-    pub fn cells(&self, spec: &MapSpec, engine: &dyn Engine) -> u64 {
-        if self.shard == Shard::ALL {
-            return spec.cells() as u64;
-        }
-        let tiling = self.tiling(spec, engine);
-        (self.shard.index..tiling.count())
-            .step_by(self.shard.count)
-            .map(|t| tiling.len_of(t) as u64)
-            .sum()
+/// Cells of `shard` of the map cut by [`tiling`] (e.g. the length of a progress bar).
+pub fn shard_cells(spec: &MapSpec, engine: &dyn Engine, tile: Option<usize>, shard: Shard) -> u64 {
+    if shard == Shard::ALL {
+        return spec.cells() as u64;
     }
+    let tiling = tiling(spec, engine, tile);
+    (shard.index..tiling.count())
+        .step_by(shard.count)
+        .map(|t| tiling.len_of(t) as u64)
+        .sum()
 }
 
 /// What [`run_in_dir`] produced.
@@ -256,13 +253,13 @@ pub fn run_in_dir(
     spec.check()?;
     check_memory(spec, spec.members())?;
     crate::io::atomic::prepare_dir(opts.dir).map_err(MapError::Io)?;
-    let tiling = opts.tiling(spec, engine);
+    let tiling = tiling(spec, engine, opts.tile);
     let store = RunDir::open(
         opts.dir,
         manifest(spec, plan, engine, tiling, opts.shard),
         opts.resume,
     )?;
-    let report = run(spec, plan, engine, &store, opts.shard, observer)?;
+    let report = run_tiles(spec, plan, engine, &store, opts.shard, observer)?;
     observer.event(&Event::TilesFinished);
     if opts.shard != Shard::ALL {
         return Ok(DirOutcome::Shard(report));

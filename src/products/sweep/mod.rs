@@ -19,19 +19,18 @@
 //!
 //! Module map: the types here; `compute.rs` runs the branches on an engine and recovers the
 //! Poincaré points ([`compute`], [`continuation`]); `outputs.rs` writes the arrays, tables, figures
-//! and sidecar ([`write_outputs`]); [`run`] does both for `magpend sweep`.
+//! and sidecar ([`write_outputs`]); `run.rs` is `magpend sweep` as one call ([`SweepRun`],
+//! [`run`]: checks, cost, folder claim, both of the above).
 
 mod compute;
 mod outputs;
+mod run;
 
 pub use compute::{compute, continuation};
 pub use outputs::{branch_color, write_outputs};
+pub use run::{run, SweepRange, SweepRun};
 
-use crate::engine::{Engine, Progress};
-use crate::job::{Instance, Job, Plan, Record};
-use anyhow::Result;
-use serde_json::{json, Value};
-use std::path::Path;
+use crate::job::{Instance, Record};
 
 /// The swept parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -161,40 +160,6 @@ pub struct SweepResult {
     pub instance_steps: u64,
     /// The engine's description.
     pub engine: String,
-}
-
-/// Runs the sweep of `spec` on `engine` (`base` gives params, model, current and duty) and
-/// writes its outputs into `dir` (created if needed); `settings` (an object) joins the sweep's in
-/// `meta.json`.
-pub fn run(
-    dir: &Path,
-    engine: &dyn Engine,
-    base: &Job,
-    plan: &Plan,
-    spec: &SweepSpec,
-    settings: Value,
-    progress: &dyn Progress,
-) -> Result<SweepResult> {
-    if base.current == crate::model::CurrentKind::Dc {
-        return Err(super::NoForcingPeriod {
-            purpose: "to sweep",
-        }
-        .into());
-    }
-    crate::io::atomic::prepare_dir(dir)?;
-    let res = compute(engine, base, plan, spec, progress)?;
-    let mut all = json!({
-        "model": base.model,
-        "current": base.current,
-        "duty": base.duty,
-        "fixed": spec.fixed,
-        "direction": spec.direction,
-        "ic": {"theta0_rad": spec.ic[0], "omega0_rad_per_s": spec.ic[1]},
-        "engine": res.engine,
-    });
-    crate::io::sidecar::extend(&mut all, &settings);
-    write_outputs(dir, base, plan, &res, all)?;
-    Ok(res)
 }
 
 impl SweepResult {
