@@ -37,7 +37,7 @@
 //! - [`explore`]: the browser view of the parameter plane (`magpend explore`: server, page, jobs);
 //! - [`choice`]: names and descriptions of the domain enums;
 //! - [`render`]: palette, raw images, annotated figures; [`io`]: atomic files, `.npy`, CSV, JSON
-//!   sidecars, run directories.
+//!   sidecars, run directories; [`text`]: numbers and long values as messages write them.
 //!
 //! (The command line, `magpend::cli`, is the binary's and not part of this API.)
 //!
@@ -111,6 +111,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod choice;
 pub mod classify;
@@ -128,6 +130,7 @@ pub mod products;
 pub mod record;
 pub mod render;
 pub mod roofline;
+pub mod text;
 pub mod trajectory;
 pub mod verify;
 

@@ -4,12 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
-/// Top-level modules by layer, lowest first (DESIGN.md, "Layout"); `trajectory` sits beside
-/// `job` (it integrates a job's instance on the reference path), `main` with the CLI.
+/// Top-level modules by layer, lowest first (DESIGN.md, "Layout"); `text` (how messages write
+/// numbers) sits at the bottom, `trajectory` beside `job` (it integrates a job's instance on the
+/// reference path), `main` with the CLI.
 const LAYERS: &[(&str, u8)] = &[
     ("integrate", 1),
     ("record", 1),
     ("choice", 1),
+    ("text", 1),
     ("model", 2),
     ("classify", 2),
     ("observe", 2),
@@ -33,11 +35,13 @@ const LAYERS: &[(&str, u8)] = &[
 const MACROS: &[(&str, &str)] = &[("with_torque_law", "model")];
 
 /// Upward imports tolerated for now: (file, the higher module it imports). The orbit, continue
-/// and curves products still read a sweep and a map from `orbit/`; they move to `products/`,
-/// and then these two go (an exception that no longer occurs fails the test).
+/// and curves products still read a sweep and a map, and draw their figures, from `orbit/`; they
+/// move to `products/`, and then these go (an exception that no longer occurs fails the test).
 const KNOWN: &[(&str, &str)] = &[
     ("src/orbit/jumps.rs", "products"),
     ("src/orbit/curve/inputs.rs", "products"),
+    ("src/orbit/outputs.rs", "render"),
+    ("src/orbit/curve/outputs.rs", "render"),
 ];
 
 fn layer(module: &str) -> Option<u8> {

@@ -16,27 +16,13 @@ use crate::model::{Current, CurrentKind, Params, TorqueModel};
 use crate::products::driver;
 use anyhow::{bail, Result};
 use clap::Args;
-use serde::Serialize;
-use serde_json::Value;
 use std::path::PathBuf;
 
-/// The settings that decide a command's product, recorded in its output folder's marker so that
-/// a re-run with other settings is refused ([`crate::io::outdir::claim_run`]): the command's
-/// arguments as JSON (those marked `serde(skip)`: the output folder, `--force`, `--quiet`,
-/// limits, are left out) with the parameter set's values in place of its file name. Commands that
-/// integrate add their `plan` and `engine` ([`EngineArgs::identity`]).
-pub fn run_settings(args: &impl Serialize, params: &Params) -> Result<Value> {
-    let mut settings = serde_json::to_value(args)?;
-    settings["params"] = serde_json::to_value(params)?;
-    Ok(settings)
-}
-
 /// The parameter set: Table 1 unless `--params` names a TOML file.
-#[derive(Args, Debug, Clone, Serialize)]
+#[derive(Args, Debug, Clone)]
 pub struct ParamArgs {
     /// Parameter set as TOML (see assets/params/paper.toml); default: the paper's Table 1.
     #[arg(long, value_name = "FILE")]
-    #[serde(skip)]
     pub params: Option<PathBuf>,
 }
 
@@ -53,7 +39,7 @@ impl ParamArgs {
 /// The point (f, I_m) of a command at one point of the plane: one declaration and one set of
 /// defaults ([`crate::job::DEFAULT_F`], [`crate::job::DEFAULT_IM`]; `basins` keeps 0.17 A, the
 /// current of the paper's Fig 20b basins, through `mut_arg`).
-#[derive(Args, Debug, Clone, Serialize)]
+#[derive(Args, Debug, Clone)]
 pub struct PointArgs {
     /// Forcing frequency f, Hz (> 0).
     #[arg(long = "f", value_name = "HZ", default_value_t = crate::job::DEFAULT_F, value_parser = parse::positive, allow_negative_numbers = true)]
@@ -65,7 +51,7 @@ pub struct PointArgs {
 
 /// The (f, I_m) plane of a map: two axes of cells, by default the paper plane of Figs 16/17
 /// ([`crate::job::DEFAULT_F_AXIS`], [`crate::job::DEFAULT_IM_AXIS`]).
-#[derive(Args, Debug, Clone, Serialize)]
+#[derive(Args, Debug, Clone)]
 pub struct PlaneArgs {
     /// Frequency axis MIN:MAX:N in Hz (N cells, values at cell centres).
     #[arg(long = "f", value_name = "MIN:MAX:N", default_value_t = crate::job::DEFAULT_F_AXIS, value_parser = parse::axis)]
@@ -76,7 +62,7 @@ pub struct PlaneArgs {
 }
 
 /// Model, current waveform and step size.
-#[derive(Args, Debug, Clone, Serialize)]
+#[derive(Args, Debug, Clone)]
 pub struct DynamicsArgs {
     /// Torque model.
     #[arg(long = flags::MODEL, value_parser = parse::choice::<TorqueModel>(), default_value = "charges")]
@@ -173,7 +159,7 @@ impl PlanArgs {
                 self.min_periods,
                 f_min,
                 lasts,
-                crate::io::text::num(self.max_time),
+                crate::text::num(self.max_time),
                 self.min_periods as f64 / self.max_time
             );
         }
@@ -227,7 +213,7 @@ impl PlanArgs {
 }
 
 /// Which engine computes, and how.
-#[derive(Args, Debug, Clone, Serialize)]
+#[derive(Args, Debug, Clone)]
 pub struct EngineArgs {
     /// Compute backend: `cpu`; `gpu` (f32 WGSL kernels through wgpu, any adapter, software
     /// included; errors are fatal); `auto` (a hardware GPU if there is one, else the CPU engine,
@@ -243,11 +229,9 @@ pub struct EngineArgs {
     pub precision: Precision,
     /// CPU threads (default: all cores).
     #[arg(long, value_name = "N", value_parser = parse::count)]
-    #[serde(skip)]
     pub threads: Option<u32>,
     /// Print nothing on stderr (no progress bar).
     #[arg(long)]
-    #[serde(skip)]
     pub quiet: bool,
 }
 
@@ -258,7 +242,7 @@ impl EngineArgs {
         if let (Some(a), Backend::Cpu) = (&self.adapter, self.backend) {
             bail!(
                 "--adapter '{}' names a GPU adapter, which --backend cpu does not use: expected --backend gpu or auto with it",
-                crate::io::text::truncate(a, 40)
+                crate::text::truncate(a, 40)
             );
         }
         if let (Some(t), Backend::Gpu) = (self.threads, self.backend) {

@@ -4,7 +4,7 @@
 use super::common::ParamArgs;
 use super::parse;
 use crate::analysis::conversion::{self, Charges, Fitted, Geometry};
-use crate::io::text::num;
+use crate::text::num;
 use anyhow::{bail, Result};
 use clap::Args;
 

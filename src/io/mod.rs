@@ -8,4 +8,6 @@ pub mod lock;
 pub mod npy;
 pub mod outdir;
 pub mod sidecar;
-pub mod text;
+/// Short text for messages (in the bottom layer, [`crate::text`], so that every layer can word its
+/// refusals; this path stays for the callers that name it here).
+pub use crate::text;

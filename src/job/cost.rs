@@ -61,7 +61,7 @@ pub enum CostError {
 }
 
 fn num(v: f64) -> String {
-    crate::io::text::num(v)
+    crate::text::num(v)
 }
 
 /// Steps per period at `f`, refused when the clock cannot hold them (instead of clamping, which

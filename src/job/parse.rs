@@ -2,8 +2,8 @@
 //! turns text into a value or rejects it with a message naming the value and what is accepted
 //! (no clap here; the CLI wraps these in its value parsers).
 
-use crate::io::text::num;
 pub use crate::job::{AxisSpec, PointRange};
+use crate::text::num;
 
 /// A finite number.
 pub fn finite(s: &str) -> Result<f64, String> {
@@ -78,7 +78,7 @@ pub fn big_count(s: &str) -> Result<u64, String> {
         Ok(v) if v >= 1.0 && v.fract() == 0.0 && v < 1.8446744073709552e19 => Ok(v as u64),
         _ => Err(format!(
             "'{}' is not a whole number from 1 to {}",
-            crate::io::text::truncate(s, 40),
+            crate::text::truncate(s, 40),
             u64::MAX
         )),
     }

@@ -21,7 +21,7 @@
 //! - A curve leaving the box `bounds` ends exactly on it (the last corrector fixes the unknown that
 //!   left at its bound).
 //! - Events: every sign change of a test function between two points is located by
-//!   [`super::locate::locate`] to `locate_tol` in every unknown.
+//!   `locate` (in `orbit/locate.rs`) to `locate_tol` in every unknown.
 
 use super::error::OrbitError;
 use super::locate::{locate, Located};

@@ -154,7 +154,7 @@ pub fn check_duty(current: crate::model::CurrentKind, duty: f64) -> Result<(), P
     if duty != 0.5 && current != crate::model::CurrentKind::Square {
         return Err(ProductError::invalid(format!(
             "--duty {} applies to --current square only, not {}: expected no --duty with it",
-            crate::io::text::num(duty),
+            crate::text::num(duty),
             current.name()
         )));
     }

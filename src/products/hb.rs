@@ -261,7 +261,7 @@ pub fn compute(spec: &HbSpec, sim: &HbSimulation) -> Result<HbTable, HbError> {
             })
             .collect();
         if let Some(i) = sims.iter().position(|v| !v.0.is_finite()) {
-            let num = crate::io::text::num;
+            let num = crate::text::num;
             return Err(HbError::Diverged {
                 im: num(ims[i]),
                 theta0: num(s.ic[0]),

@@ -201,7 +201,7 @@ pub fn run(
         let names: Vec<&str> = Backend::ALL.iter().map(|b| b.name()).collect();
         return Err(ProductError::invalid(format!(
             "--backend '{}' is not a backend: expected one of {}",
-            crate::io::text::truncate(&spec.backend, 40),
+            crate::text::truncate(&spec.backend, 40),
             names.join(", ")
         )));
     }

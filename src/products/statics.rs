@@ -79,13 +79,13 @@ impl StaticsSpec {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(ProductError::invalid(format!(
                     "--{flag} {} is out of range: expected a finite number > 0",
-                    crate::io::text::num(v)
+                    crate::text::num(v)
                 )));
             }
             if v > MAX_THETA {
                 return Err(ProductError::invalid(format!(
                     "--{flag} {} rad is too large: expected at most {MAX_THETA} rad",
-                    crate::io::text::num(v)
+                    crate::text::num(v)
                 )));
             }
         }

@@ -125,6 +125,13 @@ impl MapRun {
     /// ensemble, tiles, resume or a shard; Floquet or curves with a part of the map or several
     /// initial conditions (Floquet: nor with an ensemble).
     fn check_modes(&self, resume: bool) -> Result<(), ProductError> {
+        Shard::parse(&format!("{}/{}", self.shard.index, self.shard.count))
+            .map_err(|e| ProductError::invalid(format!("--shard: {e}")))?;
+        if self.tile == Some(0) {
+            return Err(ProductError::invalid(
+                "--tile 0: expected at least 1 cell per tile",
+            ));
+        }
         if self.ics == 0 {
             return Err(ProductError::invalid(
                 "--ics 0: expected at least 1 initial condition per cell",
@@ -155,6 +162,7 @@ impl MapRun {
     /// progress bar, and its unit (`cells`, or `instances` when a cell has several).
     pub fn progress(&self, engine: &dyn Engine) -> Result<(u64, &'static str), ProductError> {
         let spec = self.spec()?;
+        self.check_modes(false)?;
         if self.ics > 1 {
             return Ok(((spec.cells() * self.ics) as u64, "instances"));
         }
