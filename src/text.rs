@@ -74,13 +74,26 @@ mod tests {
         );
     }
 
+    /// An error that prints its source and also reports it as its cause (as `ParamError::Read`
+    /// does).
+    #[derive(Debug)]
+    struct Read(std::io::Error);
+
+    impl std::fmt::Display for Read {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "cannot read parameter file x: {}", self.0)
+        }
+    }
+
+    impl std::error::Error for Read {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            Some(&self.0)
+        }
+    }
+
     #[test]
     fn a_cause_already_printed_is_not_repeated() {
-        // ParamError::Read prints its source and also reports it as its cause.
-        let read = crate::model::params::ParamError::Read {
-            path: "x".into(),
-            source: std::io::Error::from_raw_os_error(21),
-        };
+        let read = Read(std::io::Error::from_raw_os_error(21));
         let e = anyhow::Error::new(read).context("loading");
         assert_eq!(format!("{e:#}").matches("os error 21").count(), 2);
         let line = error_chain(e.chain());
