@@ -1,13 +1,15 @@
 //! The guarantees every product's library `run` gives without the CLI: a folder that another
 //! product owns is refused (`ProductError::Folder`) and left as it was; a job over the caller's
 //! step limit is refused (`ProductError::Cost`) before the folder is claimed; modes that do not
-//! combine are refused (`ProductError::Invalid`). Statics, overlay, merge and paper integrate
-//! nothing (paper's panels are other products' runs), so they have no cost to refuse.
+//! combine are refused (`ProductError::Invalid`). Statics, overlay, merge, classify and paper
+//! integrate nothing (paper's panels are other products' runs), so they have no cost to refuse.
 
 use magpend::io::outdir::{self, OutDirError};
 use magpend::job::{AxisSpec, PointRange, Shard, Transient};
 use magpend::observe::Counter;
 use magpend::products::basins::{self, BasinGrid, BasinSpec};
+use magpend::products::classify::{self, ClassifySpec};
+use magpend::products::compare::{self, CompareSpec};
 use magpend::products::driver::{Dest, ProductError};
 use magpend::products::hb::{self, HbSpec};
 use magpend::products::map::{self, MapReport, MapRun, MapSpec, MergeSpec};
@@ -127,6 +129,25 @@ fn hb_spec() -> HbSpec {
     }
 }
 
+/// The demo experiment (synthetic records shipped in assets/).
+fn demo(file: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/experiment-demo")
+        .join(file)
+}
+
+/// One record of the demo experiment against the charges model.
+fn compare_spec() -> CompareSpec {
+    CompareSpec {
+        experiment: demo("experiment.toml"),
+        models: Some(vec![TorqueModel::Charges]),
+        params: None,
+        records: Some(vec!["sine-3.2Hz-230mA".into()]),
+        transient: compare::DEFAULT_TRANSIENT,
+        sweep_step: 0.1,
+    }
+}
+
 /// Each product with a cost, run into `dest`.
 fn costly(dest: &Dest<'_>) -> Vec<(&'static str, Result<(), ProductError>)> {
     let (plan, engine, quiet) = (quick(), cpu(), Counter::default());
@@ -156,6 +177,10 @@ fn costly(dest: &Dest<'_>) -> Vec<(&'static str, Result<(), ProductError>)> {
             trajectory::run(&simulate_spec(), dest, &quiet).map(drop),
         ),
         ("hb", hb::run(&hb_spec(), dest, &quiet).map(drop)),
+        (
+            "compare",
+            compare::run(&compare_spec(), &Plan::default(), &engine, dest, &quiet).map(drop),
+        ),
     ]
 }
 
@@ -206,6 +231,22 @@ fn every_product_refuses_a_folder_that_another_product_owns() {
         (
             "statics",
             statics::run(&statics_spec(), &dest, &quiet).map(drop),
+        ),
+        (
+            "classify",
+            classify::run(
+                &ClassifySpec {
+                    record: demo("sine-3.2Hz-230mA.csv"),
+                    f: 3.2,
+                    counts_per_rev: Some(1000.0),
+                    resolution: None,
+                    skip: 0.0,
+                    half_width: None,
+                },
+                &dest,
+                &quiet,
+            )
+            .map(drop),
         ),
         (
             "overlay",

@@ -3,9 +3,8 @@
 
 use super::common::ParamArgs;
 use super::parse;
-use crate::analysis::conversion::{self, Charges, Fitted, Geometry};
-use crate::text::num;
-use anyhow::{bail, Result};
+use crate::products::convert::{self, ConvertSpec};
+use anyhow::Result;
 use clap::Args;
 
 /// Arguments of `magpend convert`.
@@ -40,49 +39,20 @@ impl ConvertCmd {
     /// Converts and prints. Without --a/--b or --sigma/--epsilon, converts the parameter set's
     /// (a, b) and (σ, ε) both ways.
     pub fn run(&self) -> Result<()> {
-        let p = self.params.load()?;
-        let (l, k) = match (self.l, self.k, &p.charges) {
-            (Some(l), Some(k), _) => (l, k),
-            (l, k, crate::model::params::ChargeGeometry::Physical { k: pk, l: pl, .. }) => {
-                (l.unwrap_or(*pl), k.unwrap_or(*pk))
-            }
-            _ => bail!("the parameter set gives sigma and epsilon directly: pass --l METRES and --k METRES for (r, Q)"),
+        let spec = ConvertSpec {
+            params: self.params.load()?,
+            a: self.a,
+            b: self.b,
+            sigma: self.sigma,
+            epsilon: self.epsilon,
+            l: self.l,
+            k: self.k,
         };
-        if self
-            .b
-            .is_some_and(|b| (b / 2.0).sqrt() >= std::f64::consts::FRAC_PI_2)
-        {
-            bail!(
-                "--b {} puts the peak θ2 = √(b/2) beyond π/2: expected b < π²/2",
-                self.b.unwrap_or(0.0)
-            );
-        }
-        let fitted_in = match (self.a, self.b) {
-            (Some(a), Some(b)) => Some(Fitted { a, b }),
-            (None, None) => None,
-            _ => bail!("--a and --b go together: give both a (N·m) and b (rad)"),
-        };
-        let charges_in = match (self.sigma, self.epsilon) {
-            (Some(sigma), Some(epsilon)) => Some(Charges { sigma, epsilon }),
-            (None, None) => None,
-            _ => bail!("--sigma and --epsilon go together: give both sigma (N·m/A) and epsilon"),
-        };
-        let (fitted_in, charges_in) = match (fitted_in, charges_in) {
-            (None, None) => (
-                Some(Fitted { a: p.a, b: p.b }),
-                Some(Charges {
-                    sigma: p.sigma(),
-                    epsilon: p.epsilon(),
-                }),
-            ),
-            other => other,
-        };
+        let rep = convert::run(&spec)?;
+        let (l, k) = (rep.l, rep.k);
         let mut out = serde_json::Map::new();
-        if let Some(f) = fitted_in {
-            let ch = conversion::charges_from_fitted(f);
-            let g = conversion::geometry(ch, l, k);
-            let from = format!("a = {} N·m, b = {} rad", num(f.a), num(f.b));
-            finite(&from, &[("sigma", ch.sigma), ("epsilon", ch.epsilon)], g)?;
+        if let Some(c) = rep.from_fitted {
+            let (f, ch, g) = (c.input, c.charges, c.geometry);
             if !self.json {
                 println!(
                     "from a = {:.6e} N·m, b = {:.6e} rad (θ2 = θ1, Γ2m = Γ1m, eq. 8):",
@@ -95,20 +65,10 @@ impl ConvertCmd {
                     g.r, g.q
                 );
             }
-            out.insert(
-                "from_fitted".into(),
-                serde_json::json!({"input": f, "charges": ch, "geometry": g}),
-            );
+            out.insert("from_fitted".into(), serde_json::to_value(c)?);
         }
-        if let Some(ch) = charges_in {
-            let f = conversion::fitted_from_charges(ch);
-            let g = conversion::geometry(ch, l, k);
-            let from = format!(
-                "sigma = {} N·m/A, epsilon = {}",
-                num(ch.sigma),
-                num(ch.epsilon)
-            );
-            finite(&from, &[("a", f.a), ("b", f.b)], g)?;
+        if let Some(c) = rep.from_charges {
+            let (ch, f, g) = (c.input, c.fitted, c.geometry);
             if !self.json {
                 println!(
                     "from sigma = {:.6e} N·m/A, epsilon = {:.6e} (eq. 8 inverted):",
@@ -121,10 +81,7 @@ impl ConvertCmd {
                     g.r, g.q
                 );
             }
-            out.insert(
-                "from_charges".into(),
-                serde_json::json!({"input": ch, "fitted": f, "geometry": g}),
-            );
+            out.insert("from_charges".into(), serde_json::to_value(c)?);
         }
         if self.json {
             out.insert("l_m".into(), l.into());
@@ -133,19 +90,4 @@ impl ConvertCmd {
         }
         Ok(())
     }
-}
-
-/// Refuses a conversion whose result overflows (or underflows into 0/0): the inputs are out of
-/// any physical range.
-fn finite(from: &str, results: &[(&str, f64)], g: Geometry) -> Result<()> {
-    let all = results.iter().copied().chain([("r", g.r), ("Q", g.q)]);
-    for (name, value) in all {
-        if !value.is_finite() {
-            bail!(
-                "converting {from} gives {name} = {}: expected inputs whose conversion is finite",
-                num(value)
-            );
-        }
-    }
-    Ok(())
 }
