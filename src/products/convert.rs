@@ -75,7 +75,10 @@ pub fn run(spec: &ConvertSpec) -> Result<ConvertReport, ProductError> {
         }
         _ => return Err(ProductError::invalid("the parameter set gives sigma and epsilon directly: pass --l METRES and --k METRES for (r, Q)")),
     };
-    if let Some(b) = spec.b.filter(|b| (b / 2.0).sqrt() >= std::f64::consts::FRAC_PI_2) {
+    if let Some(b) = spec
+        .b
+        .filter(|b| (b / 2.0).sqrt() >= std::f64::consts::FRAC_PI_2)
+    {
         return Err(ProductError::invalid(format!(
             "--b {b} puts the peak θ2 = √(b/2) beyond π/2: expected b < π²/2"
         )));
