@@ -139,7 +139,7 @@ pub fn covered(
 }
 
 /// The layout of the legend for `labels` in a plot area of `area` pixels whose data cover `marks`
-/// (points with a radius, relative to the area): one column at the first of [`PLACES`] whose box
+/// (points with a radius, relative to the area): one column at the first of `PLACES` whose box
 /// covers no mark; else two, then three columns (a wider, shorter box) at the first free place;
 /// else one column at the upper right (where data lie everywhere, such as a phase portrait's loop
 /// through all four corners, moving the box only trades what it hides).
