@@ -7,12 +7,13 @@
 use magpend::io::outdir::{self, OutDirError};
 use magpend::job::{AxisSpec, PointRange, Shard, Transient};
 use magpend::observe::Counter;
-use magpend::products::basins::{self, BasinGrid, BasinSpec};
+use magpend::products::basins::{self, BasinGrid, BasinReport, BasinSpec};
 use magpend::products::classify::{self, ClassifySpec};
 use magpend::products::compare::{self, CompareSpec};
 use magpend::products::driver::{Dest, ProductError};
 use magpend::products::hb::{self, HbSpec};
 use magpend::products::map::{self, MapReport, MapRun, MapSpec, MergeSpec};
+use magpend::products::merge;
 use magpend::products::overlay::{self, OverlaySpec};
 use magpend::products::paper::{self, PaperSpec};
 use magpend::products::statics::{self, StaticsSpec};
@@ -77,6 +78,8 @@ fn basin_spec() -> BasinSpec {
         metrics: None,
         images: false,
         engine_choice: None,
+        shard: None,
+        tile: None,
     }
 }
 
@@ -148,6 +151,15 @@ fn compare_spec() -> CompareSpec {
     }
 }
 
+/// Shard `index` of 2 of [`basin_spec`], one cell per tile.
+fn basin_shard(index: usize) -> BasinSpec {
+    BasinSpec {
+        shard: Some(Shard { index, count: 2 }),
+        tile: Some(1),
+        ..basin_spec()
+    }
+}
+
 /// Each product with a cost, run into `dest`.
 fn costly(dest: &Dest<'_>) -> Vec<(&'static str, Result<(), ProductError>)> {
     let (plan, engine, quiet) = (quick(), cpu(), Counter::default());
@@ -167,6 +179,10 @@ fn costly(dest: &Dest<'_>) -> Vec<(&'static str, Result<(), ProductError>)> {
         (
             "basins",
             basins::run(&basin_spec(), &plan, &engine, dest, &quiet).map(drop),
+        ),
+        (
+            "basins",
+            basins::run(&basin_shard(0), &plan, &engine, dest, &quiet).map(drop),
         ),
         (
             "sweep",
@@ -208,6 +224,14 @@ fn every_product_refuses_a_folder_that_another_product_owns() {
             };
             let report = map::run(&run, &plan, &engine, &Dest::new(&dir), &quiet).unwrap();
             assert!(matches!(report, MapReport::Shard(_)));
+            dir
+        })
+        .collect();
+    let basin_shards: Vec<_> = (0..2)
+        .map(|i| {
+            let dir = tmp.path().join(format!("basin-shard{i}"));
+            let report = basins::run(&basin_shard(i), &plan, &engine, &Dest::new(&dir), &quiet);
+            assert!(matches!(report, Ok(BasinReport::Shard(_))));
             dir
         })
         .collect();
@@ -262,9 +286,21 @@ fn every_product_refuses_a_folder_that_another_product_owns() {
         ),
         (
             "merge",
-            map::merge(
+            merge::run(
                 &MergeSpec {
                     dirs: shards,
+                    min_confidence: 0.9,
+                },
+                &dest,
+                &quiet,
+            )
+            .map(drop),
+        ),
+        (
+            "merge",
+            merge::run(
+                &MergeSpec {
+                    dirs: basin_shards,
                     min_confidence: 0.9,
                 },
                 &dest,

@@ -3,11 +3,13 @@
 
 use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, PointArgs};
 use super::parse::{self, AxisSpec};
-use super::progress::Bar;
+use super::progress::{Bar, Lines};
+use super::signal;
 use crate::analysis::basin_metrics::DEFAULT_BOX;
 use crate::classify::attractor::{self, IdentityTolerance};
+use crate::observe::{Counter, Observer};
 use crate::products::basin_metrics::{BasinMetrics, MetricsSpec};
-use crate::products::basins::{self, legend_text, BasinGrid, BasinSpec};
+use crate::products::basins::{self, legend_text, BasinGrid, BasinReport, BasinSpec};
 use crate::products::driver::Dest;
 use anyhow::Result;
 use clap::Args;
@@ -57,6 +59,20 @@ pub struct BasinsCmd {
     /// Compute the arrays, attractors.json and the metrics only (no images).
     #[arg(long)]
     metrics_only: bool,
+    /// Compute only shard I of N of the grid (tiles I, I+N, ...) into --out, checkpointed tile
+    /// by tile (the same command again resumes it); `magpend merge DIR... --out OUT` assembles
+    /// the shards and computes the probes and metrics there.
+    #[arg(long, value_name = "I/N", value_parser = crate::job::tiles::Shard::parse)]
+    shard: Option<crate::job::tiles::Shard>,
+    /// Cells per tile of a shard, the unit of checkpointing (default: chosen by the engine).
+    #[arg(long, value_name = "CELLS", value_parser = parse::count, requires = "shard")]
+    tile: Option<u32>,
+    /// Say what the picture would cost, computing only a sample: its instance-steps (at most,
+    /// and expected: with the adaptive transient from 64 of its cells run in full; with --shard
+    /// I/N the shard's and the merge's), the memory and disk of its outputs, and the time on each backend of this machine,
+    /// each calibrated by a run of about half a second. Writes nothing.
+    #[arg(long)]
+    estimate: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-basins")]
     out: PathBuf,
@@ -93,19 +109,55 @@ impl BasinsCmd {
             }),
             images: !self.metrics_only,
             engine_choice: Some(self.engine.choice()),
+            shard: self.shard,
+            tile: self.tile.map(|t| t as usize),
         };
         let plan = self.plan.plan(&self.dynamics)?;
         self.plan.check_time(self.point.f);
         let engine = self.engine.engine()?;
+        if self.estimate {
+            let lines: &dyn Observer = if self.engine.quiet {
+                &Counter::default()
+            } else {
+                &Lines
+            };
+            let estimate = spec.estimate(&plan, engine.as_ref(), self.plan.max_steps, lines)?;
+            print!("{estimate}");
+            return Ok(());
+        }
         let dest = Dest {
             force: self.force,
             max_steps: self.plan.max_steps,
             ..Dest::new(&self.out)
         };
-        let bar = Bar::new(spec.instances(), "cells", self.engine.quiet);
-        let res = basins::run(&spec, &plan, engine.as_ref(), &dest, &bar);
+        let bar = Bar::new(spec.progress(engine.as_ref()), "cells", self.engine.quiet);
+        // A shard stops between tiles at the first signal (its tiles are kept for a rerun).
+        let res = if spec.shard.is_some() {
+            basins::run(
+                &spec,
+                &plan,
+                engine.as_ref(),
+                &dest,
+                &signal::TileStops::new(&bar),
+            )
+        } else {
+            basins::run(&spec, &plan, engine.as_ref(), &dest, &bar)
+        };
         bar.finish();
-        let res = res?;
+        let res = match res? {
+            BasinReport::Picture(res) => res,
+            BasinReport::Shard(run) => {
+                let shard = spec.shard.expect("a shard's report");
+                println!(
+                    "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
+                    shard.index,
+                    shard.count,
+                    run.tiles,
+                    self.out.display()
+                );
+                return Ok(());
+            }
+        };
         if !self.engine.quiet {
             eprintln!(
                 "{}x{} basins in {:.1} s + {:.2} s clustering ({:.2e} instance-steps/s, {}): {} attractor(s)",

@@ -2,8 +2,9 @@
 
 use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, PlaneArgs, TileArgs};
 use super::parse;
-use super::progress::Bar;
+use super::progress::{Bar, Lines};
 use super::signal;
+use crate::observe::{Counter, Observer};
 use crate::products::driver::Dest;
 use crate::products::map::{self, label_name, Ensemble, MapReport, MapRun, MapSpec, MapSummary};
 use anyhow::Result;
@@ -62,6 +63,13 @@ pub struct MapCmd {
     /// --shard, --ics 1).
     #[arg(long, value_name = "CURVES")]
     overlay: Option<PathBuf>,
+    /// Say what the map would cost, computing only a sample: its instance-steps (at most, and
+    /// expected: with the adaptive transient from 64 of its instances run in full) and those of
+    /// the shard with --shard I/N, the memory and disk of its outputs, and the time on each
+    /// backend of this machine (cpu f64, cpu f32, gpu), each calibrated by a run of about half a
+    /// second. Writes nothing.
+    #[arg(long)]
+    estimate: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-map")]
     out: PathBuf,
@@ -99,6 +107,16 @@ impl MapCmd {
         let plan = self.plan.plan(&self.dynamics)?;
         self.plan.check_time(map.f.centres()[0]);
         let engine = self.engine.engine()?;
+        if self.estimate {
+            let lines: &dyn Observer = if self.engine.quiet {
+                &Counter::default()
+            } else {
+                &Lines
+            };
+            let estimate = spec.estimate(&plan, engine.as_ref(), self.plan.max_steps, lines)?;
+            print!("{estimate}");
+            return Ok(());
+        }
         let dest = Dest {
             force: self.force,
             resume: self.tiles.resume,

@@ -1,9 +1,12 @@
-//! `magpend merge`: assembles the outputs of a sharded run from its shards' run directories.
+//! `magpend merge`: assembles the outputs of a sharded run (a map or a basin picture) from its
+//! shards' run directories.
 
 use super::progress::Lines;
 use crate::observe::{Event, Observer};
+use crate::products::basins::legend_text;
 use crate::products::driver::Dest;
 use crate::products::map::{self, MergeSpec};
+use crate::products::merge::{self, Merged};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -11,10 +14,12 @@ use std::path::PathBuf;
 /// Arguments of `magpend merge`.
 #[derive(Args, Debug)]
 pub struct MergeCmd {
-    /// Run directories of the shards (each written by `magpend map ... --shard I/N --out DIR`).
+    /// Run directories of the shards (each written by `magpend map ... --shard I/N --out DIR`, or
+    /// `magpend basins ... --shard I/N --out DIR`: their probes and metrics are computed here, on
+    /// the shards' backend with all cores).
     #[arg(value_name = "DIR", required = true)]
     dirs: Vec<PathBuf>,
-    /// Output directory of the assembled map.
+    /// Output directory of the assembled map or basin picture.
     #[arg(long, value_name = "DIR", default_value = "out-merged")]
     out: PathBuf,
     /// Ensemble maps: cells whose confidence (share of the runs with the most frequent label) is
@@ -44,7 +49,8 @@ impl Observer for Quietly {
 }
 
 impl MergeCmd {
-    /// Checks that the shards belong to one job and cover it, then writes the map's outputs.
+    /// Checks that the shards belong to one job and cover it, then writes the outputs of the map
+    /// or basin picture they are shards of.
     pub fn run(&self) -> Result<()> {
         let spec = MergeSpec {
             dirs: self.dirs.clone(),
@@ -54,9 +60,22 @@ impl MergeCmd {
             force: self.force,
             ..Dest::new(&self.out)
         };
-        let summary = map::merge(&spec, &dest, &Quietly(self.quiet))?;
+        let merged = merge::run(&spec, &dest, &Quietly(self.quiet))?;
         if !self.quiet {
-            super::map::report(&summary, 0);
+            match &merged {
+                Merged::Map(summary) => super::map::report(summary, 0),
+                Merged::Basins(res) => {
+                    eprintln!(
+                        "{}x{} basins: {} attractor(s)",
+                        res.grid.theta.n,
+                        res.grid.omega.n,
+                        res.clustering.attractors.len()
+                    );
+                    for (k, a) in res.clustering.attractors.iter().enumerate() {
+                        eprintln!("  {k}: {}", legend_text(a, res.share(k)));
+                    }
+                }
+            }
         }
         println!("wrote {}", self.out.display());
         Ok(())

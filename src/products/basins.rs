@@ -1,15 +1,19 @@
 //! Basins of attraction: a θ0 × ω0 grid of initial conditions at fixed (f, I_m), every record
 //! assigned to an attractor (see [`crate::classify::attractor`]), and the outputs.
 
+use super::basin_estimate;
 use super::basin_metrics::{self, BasinMetrics, MetricsSpec};
 use super::driver::{self, Dest, ProductError};
+use super::estimate::Estimate;
+use super::map::RunReport;
 use crate::classify::attractor::{
     cluster, Attractor, AttractorKind, Clustering, Cycles, IdentityTolerance,
 };
-use crate::engine::select::EngineChoice;
+use crate::engine::cpu::Precision;
+use crate::engine::select::{Backend, EngineChoice};
 use crate::engine::{instance_steps, run_job, Engine, Progress};
 use crate::io::{self, npy};
-use crate::job::{AxisSpec, Instance, Job, Plan, Record};
+use crate::job::{AxisSpec, Instance, Job, Plan, Record, Shard};
 use crate::model::{CurrentKind, Params, TorqueModel};
 use crate::observe::Observer;
 use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
@@ -22,7 +26,7 @@ use std::time::Instant;
 
 /// The grid of initial conditions: θ0 along columns, ω0 along rows (row 0 the lowest ω0), and
 /// probe points run beside it (the attractor a given IC reaches, whatever cell it falls in).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BasinGrid {
     /// θ0 axis, rad (columns).
     pub theta: AxisSpec,
@@ -144,6 +148,27 @@ pub fn compute(
     let started = Instant::now();
     let records = run_job(engine, job, plan, progress)?;
     let engine_s = started.elapsed().as_secs_f64();
+    Ok(assemble(
+        job,
+        plan,
+        records,
+        grid,
+        tol,
+        (engine_s, engine.describe()),
+    ))
+}
+
+/// The basin picture of `records` (one per instance of `job`: cells, then probes), computed in
+/// `engine_s` seconds by `engine` (as [`compute`] does after running the job; a merge of shards
+/// gets the records from their tiles).
+pub fn assemble(
+    job: &Job,
+    plan: &Plan,
+    records: Vec<Record>,
+    grid: BasinGrid,
+    tol: IdentityTolerance,
+    (engine_s, engine): (f64, String),
+) -> BasinResult {
     let started = Instant::now();
     let mut clustering = cluster(&records, &tol, Cycles::All, &|i| {
         record_cycle(job, plan, &records, i)
@@ -164,7 +189,7 @@ pub fn compute(
     for &k in &clustering.index {
         clustering.attractors[k as usize].count += 1;
     }
-    Ok(BasinResult {
+    BasinResult {
         grid,
         instance_steps: steps,
         records,
@@ -174,9 +199,9 @@ pub fn compute(
         tol,
         engine_s,
         cluster_s: started.elapsed().as_secs_f64(),
-        engine: engine.describe(),
+        engine,
         metrics: None,
-    })
+    }
 }
 
 /// Twelve distinct colours (Tableau 10 with black and gold); diverged is grey, not one of them.
@@ -456,6 +481,13 @@ pub struct BasinSpec {
     /// not recorded).
     #[serde(skip)]
     pub engine_choice: Option<EngineChoice>,
+    /// Compute only this shard of the grid's tiles into a run directory, checkpointed tile by
+    /// tile (`None`: the whole picture); [`crate::products::shards::run`] assembles the shards.
+    #[serde(skip)]
+    pub shard: Option<Shard>,
+    /// Cells per tile of a shard (`None`: the engine's preference); only with `shard`.
+    #[serde(skip)]
+    pub tile: Option<usize>,
 }
 
 /// Why a basin picture cannot be computed.
@@ -484,6 +516,40 @@ impl BasinSpec {
             .saturating_add(alpha_runs)
     }
 
+    /// Instances of the run: [`Self::instances`], or the cells of the shard (the length of a
+    /// progress bar).
+    pub fn progress(&self, engine: &dyn Engine) -> u64 {
+        match self.shard {
+            Some(shard) => super::basin_shards::shard_cells(self, engine, shard),
+            None => self.instances(),
+        }
+    }
+
+    /// `basins --estimate`: what this picture (and its shard) would cost under `plan` on
+    /// `engine` (see [`super::basin_estimate`]), checked against `max_steps`; computes a sample,
+    /// writes nothing.
+    pub fn estimate(
+        &self,
+        plan: &Plan,
+        engine: &dyn Engine,
+        max_steps: u64,
+        observer: &dyn Observer,
+    ) -> Result<Estimate, ProductError> {
+        let default_choice = EngineChoice {
+            backend: Backend::Cpu,
+            precision: Precision::F64,
+            threads: None,
+            adapter: None,
+        };
+        let opts = basin_estimate::EstimateRun {
+            tile: self.tile,
+            shard: self.shard,
+            choice: self.engine_choice.as_ref().unwrap_or(&default_choice),
+            max_steps,
+        };
+        basin_estimate::estimate(self, plan, engine, &opts, observer)
+    }
+
     /// The grid's job (probes included).
     pub fn job(&self) -> Job {
         self.grid
@@ -491,16 +557,56 @@ impl BasinSpec {
     }
 }
 
-/// `magpend basins`: checks `spec` (current, duty, grid) and `plan`, checks the cost of every
-/// cell, probe and metrics run against `dest.max_steps` and the memory, claims `dest.dir` for
-/// `basins`, computes the basins on `engine` (progress to `observer`) and writes their outputs.
+/// What [`run`] produced.
+#[derive(Debug)]
+pub enum BasinReport {
+    /// The whole picture is written.
+    Picture(Box<BasinResult>),
+    /// A shard's tiles are in the folder (assemble the shards with
+    /// [`crate::products::shards::run`]).
+    Shard(RunReport),
+}
+
+/// `magpend basins`: checks `spec` (current, duty, grid, shard and tile) and `plan`, checks the
+/// cost of every cell, probe and metrics run (of a shard: its cells) against `dest.max_steps` and
+/// the memory, claims `dest.dir` for `basins`, computes the basins on `engine` (progress to
+/// `observer`) and writes their outputs; with `spec.shard`, computes only that shard's tiles into
+/// a run directory (see [`super::basin_shards`]), stopping between tiles when the observer asks.
 pub fn run(
     spec: &BasinSpec,
     plan: &Plan,
     engine: &dyn Engine,
     dest: &Dest<'_>,
     observer: &dyn Observer,
-) -> Result<BasinResult, ProductError> {
+) -> Result<BasinReport, ProductError> {
+    check(spec)?;
+    driver::check_plan(plan)?;
+    if let Some(shard) = spec.shard {
+        return super::basin_shards::run_shard(spec, plan, engine, shard, dest, observer)
+            .map(BasinReport::Shard);
+    }
+    if let Some(tile) = spec.tile {
+        return Err(ProductError::invalid(format!(
+            "--tile {tile} cuts the shards of a picture into tiles: expected --shard with it"
+        )));
+    }
+    let g = &spec.grid;
+    let total = spec.instances();
+    driver::check_cost(plan, &[(g.f, total)], engine, total, dest.max_steps)?;
+    let mut identity = driver::settings_of(spec);
+    identity["plan"] = json!(plan);
+    identity["engine"] = engine.identity();
+    let out = driver::claim(dest, "basins", &identity)?;
+    let job = spec.job();
+    let res = compute(engine, &job, plan, g.clone(), spec.tol, observer)?;
+    let res = finish(dest.dir, engine, spec, plan, &job, res, json!({}), observer)?;
+    out.finish()?;
+    Ok(BasinReport::Picture(Box::new(res)))
+}
+
+/// Refuses a basin spec that cannot be computed: a current without a forcing period, a duty
+/// with another current than square, a grid of more cells than records can index.
+pub fn check(spec: &BasinSpec) -> Result<(), ProductError> {
     if spec.current == CurrentKind::Dc {
         return Err(ProductError::invalid(format!(
             "--{}",
@@ -510,7 +616,6 @@ pub fn run(
         )));
     }
     driver::check_duty(spec.current, spec.duty)?;
-    driver::check_plan(plan)?;
     let g = &spec.grid;
     if (g.theta.n as u64).saturating_mul(g.omega.n as u64) > u32::MAX as u64 {
         return Err(ProductError::invalid(
@@ -521,17 +626,26 @@ pub fn run(
             .to_string(),
         ));
     }
-    let total = spec.instances();
-    driver::check_cost(plan, &[(g.f, total)], engine, total, dest.max_steps)?;
-    let mut identity = driver::settings_of(spec);
-    identity["plan"] = json!(plan);
-    identity["engine"] = engine.identity();
-    let out = driver::claim(dest, "basins", &identity)?;
-    let job = spec.job();
-    let mut res = compute(engine, &job, plan, g.clone(), spec.tol, observer)?;
+    Ok(())
+}
+
+/// What [`run`] does once the picture is clustered: the metrics (on `engine`), then every
+/// output into `dir`, with `settings` (an object) beside the grid's in `meta.json`.
+#[allow(clippy::too_many_arguments)]
+pub fn finish(
+    dir: &Path,
+    engine: &dyn Engine,
+    spec: &BasinSpec,
+    plan: &Plan,
+    job: &Job,
+    mut res: BasinResult,
+    settings: Value,
+    observer: &dyn Observer,
+) -> Result<BasinResult> {
+    let g = &spec.grid;
     if let Some(m) = &spec.metrics {
         res.metrics = Some(basin_metrics::compute(
-            engine, &job, plan, &res, m, observer,
+            engine, job, plan, &res, m, observer,
         )?);
     }
     let mut all = json!({
@@ -548,10 +662,10 @@ pub fn run(
     if let Some(choice) = &spec.engine_choice {
         crate::io::sidecar::extend(&mut all, &json!(choice));
     }
+    crate::io::sidecar::extend(&mut all, &settings);
     if let Some(m) = &spec.metrics {
         all["metrics"] = json!(m);
     }
-    write_outputs(dest.dir, &job, plan, &res, spec.images, all)?;
-    out.finish()?;
+    write_outputs(dir, job, plan, &res, spec.images, all)?;
     Ok(res)
 }

@@ -2,16 +2,22 @@
 //! written as outputs. Each product's driver lives here, so a library caller gets exactly what the
 //! CLI writes: [`map`] (resumable, sharded, merged), [`basins`], [`sweep`], [`multistability`],
 //! [`trajectory`], [`hb`], [`statics`], [`paper`], [`overlay`] (curves over a map), [`classify`] and
-//! [`compare`] (measured records), and [`convert`] (between the torque models' constants).
+//! [`compare`] (measured records), and [`convert`] (between the torque models' constants);
+//! [`estimate`] says what a job will cost before it runs; [`merge`] assembles the shards of a map or
+//! of a basin picture ([`basin_shards`]).
 
+pub mod basin_estimate;
 pub mod basin_metrics;
+pub mod basin_shards;
 pub mod basins;
 pub mod classify;
 pub mod compare;
 pub mod convert;
 pub mod driver;
+pub mod estimate;
 pub mod hb;
 pub mod map;
+pub mod merge;
 pub mod multistability;
 pub mod overlay;
 pub mod paper;

@@ -5,7 +5,7 @@ use super::outputs::{write_outputs, MapSummary, RunInfo, TileBands};
 use super::{MapError, MapSpec};
 use crate::io::checkpoint::{first_difference, RunDir};
 use crate::job::tiles::Tiling;
-use crate::job::{Plan, Stored, TileStore};
+use crate::job::{Plan, Record, Stored, TileStore};
 use crate::observe::{Event, Observer};
 use crate::products::driver::{self, Dest, ProductError};
 use serde_json::{json, Value};
@@ -35,12 +35,7 @@ pub fn merge(
     observer: &dyn Observer,
 ) -> Result<MapSummary, ProductError> {
     let started = Instant::now();
-    if !(0.0..=1.0).contains(&spec.min_confidence) {
-        return Err(ProductError::invalid(format!(
-            "--min-confidence {} is out of range: expected a share in [0, 1]",
-            spec.min_confidence
-        )));
-    }
+    check_min_confidence(spec.min_confidence)?;
     let shards = Shards::open(&spec.dirs)?;
     let settings =
         json!({"job": shards.runs[0].manifest.identity, "min_confidence": spec.min_confidence});
@@ -48,6 +43,16 @@ pub fn merge(
     let summary = shards.write(&spec.dirs, dest.dir, spec.min_confidence, started, observer)?;
     out.finish()?;
     Ok(summary)
+}
+
+/// Refuses a confidence threshold outside [0, 1].
+pub(crate) fn check_min_confidence(min_confidence: f64) -> Result<(), ProductError> {
+    if !(0.0..=1.0).contains(&min_confidence) {
+        return Err(ProductError::invalid(format!(
+            "--min-confidence {min_confidence} is out of range: expected a share in [0, 1]"
+        )));
+    }
+    Ok(())
 }
 
 /// The shards of one job, checked to cover it.
@@ -62,34 +67,8 @@ impl Shards {
     /// Opens `dirs` and checks that they hold shards of one job, cut the same way, that
     /// together cover it.
     fn open(dirs: &[PathBuf]) -> Result<Self, MapError> {
-        let runs = dirs
-            .iter()
-            .map(|d| RunDir::existing(d))
-            .collect::<anyhow::Result<Vec<_>>>()
-            .map_err(MapError::Io)?;
-        let Some(first_run) = runs.first() else {
-            return Err(MapError::Io(anyhow::anyhow!(
-                "no shard directories given: expected at least one"
-            )));
-        };
-        let first = &first_run.manifest;
-        for r in &runs[1..] {
-            if let Some(difference) = first_difference(&first.identity, &r.manifest.identity, "") {
-                return Err(MapError::NotSameJob {
-                    first: dirs[0].clone(),
-                    other: r.dir().to_path_buf(),
-                    difference,
-                });
-            }
-            if r.manifest.shard.count != first.shard.count {
-                return Err(MapError::OtherSharding {
-                    first: dirs[0].clone(),
-                    first_count: first.shard.count,
-                    other: r.dir().to_path_buf(),
-                    other_count: r.manifest.shard.count,
-                });
-            }
-        }
+        let runs = open_shards(dirs)?;
+        let first = &runs[0].manifest;
         if first.kind() != "map" {
             return Err(MapError::NotAMap {
                 dir: dirs[0].clone(),
@@ -101,18 +80,7 @@ impl Shards {
         let plan: Plan = serde_json::from_value(first.identity["plan"].clone())
             .map_err(|e| MapError::Io(anyhow::Error::from(e).context("manifest plan")))?;
         let tiling = first.tiling;
-        let missing: Vec<usize> = (0..tiling.count())
-            .filter(|&t| !runs.iter().any(|r| r.contains(t)))
-            .collect();
-        if !missing.is_empty() {
-            let shards: BTreeSet<usize> = missing.iter().map(|t| t % first.shard.count).collect();
-            return Err(MapError::MissingTiles {
-                missing,
-                total: tiling.count(),
-                shards: shards.into_iter().collect(),
-                shard_count: first.shard.count,
-            });
-        }
+        check_covered(&runs)?;
         Ok(Shards {
             runs,
             spec,
@@ -132,22 +100,7 @@ impl Shards {
     ) -> Result<MapSummary, MapError> {
         let (runs, spec, plan, tiling) = (&self.runs, &self.spec, &self.plan, self.tiling);
         let first = &runs[0].manifest;
-        let load = |t: usize, n: usize| {
-            runs.iter()
-                .find_map(|r| match r.load(t, n) {
-                    Stored::Found(records) => Some(records),
-                    Stored::Damaged { location, why } => {
-                        observer.event(&Event::TileDamaged {
-                            tile: t,
-                            location: &location,
-                            why: &why,
-                        });
-                        None
-                    }
-                    Stored::Missing => None,
-                })
-                .ok_or_else(|| MapError::DamagedEverywhere { tile: t }.into())
-        };
+        let load = |t: usize, n: usize| load_tile(runs, t, n, observer);
         let engine = engine_words(&first.identity["engine"]);
         let mut settings = spec.settings();
         settings["engine"] = first.identity["engine"].clone();
@@ -176,6 +129,84 @@ impl Shards {
             Err(e) => MapError::Io(e),
         })
     }
+}
+
+/// Opens the run directories `dirs` of a merge: they must hold shards of one job (naming the
+/// first differing setting otherwise), cut into the same number of shards.
+pub fn open_shards(dirs: &[PathBuf]) -> Result<Vec<RunDir>, MapError> {
+    let runs = dirs
+        .iter()
+        .map(|d| RunDir::existing(d))
+        .collect::<anyhow::Result<Vec<_>>>()
+        .map_err(MapError::Io)?;
+    let Some(first_run) = runs.first() else {
+        return Err(MapError::Io(anyhow::anyhow!(
+            "no shard directories given: expected at least one"
+        )));
+    };
+    let first = &first_run.manifest;
+    for r in &runs[1..] {
+        if let Some(difference) = first_difference(&first.identity, &r.manifest.identity, "") {
+            return Err(MapError::NotSameJob {
+                first: dirs[0].clone(),
+                other: r.dir().to_path_buf(),
+                difference,
+            });
+        }
+        if r.manifest.shard.count != first.shard.count {
+            return Err(MapError::OtherSharding {
+                first: dirs[0].clone(),
+                first_count: first.shard.count,
+                other: r.dir().to_path_buf(),
+                other_count: r.manifest.shard.count,
+            });
+        }
+    }
+    Ok(runs)
+}
+
+/// Refuses shards (from [`open_shards`]) that do not cover their job, naming the missing tiles
+/// and the shards they belong to.
+pub fn check_covered(runs: &[RunDir]) -> Result<(), MapError> {
+    let first = &runs[0].manifest;
+    let tiling = first.tiling;
+    let missing: Vec<usize> = (0..tiling.count())
+        .filter(|&t| !runs.iter().any(|r| r.contains(t)))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let shards: BTreeSet<usize> = missing.iter().map(|t| t % first.shard.count).collect();
+    Err(MapError::MissingTiles {
+        missing,
+        total: tiling.count(),
+        shards: shards.into_iter().collect(),
+        shard_count: first.shard.count,
+    })
+}
+
+/// The `n` records of tile `t` from the first of `runs` that holds it undamaged (a damaged copy
+/// is reported to `observer`).
+pub fn load_tile(
+    runs: &[RunDir],
+    t: usize,
+    n: usize,
+    observer: &dyn Observer,
+) -> anyhow::Result<Vec<Record>> {
+    runs.iter()
+        .find_map(|r| match r.load(t, n) {
+            Stored::Found(records) => Some(records),
+            Stored::Damaged { location, why } => {
+                observer.event(&Event::TileDamaged {
+                    tile: t,
+                    location: &location,
+                    why: &why,
+                });
+                None
+            }
+            Stored::Missing => None,
+        })
+        .ok_or_else(|| MapError::DamagedEverywhere { tile: t }.into())
 }
 
 /// An engine's identity as words (`backend cpu, precision f64`), not raw JSON.

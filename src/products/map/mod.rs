@@ -9,6 +9,7 @@
 //! - [`run_in_dir`] is the map on a run directory (opened or resumed, the run, the outputs)
 //!   without the product's claim and cost check, for a caller that owns the folder;
 //! - [`load_map`] reads a map directory back (spec, plan, arrays);
+//! - [`estimate`] (`map --estimate`) says what a map and its shards will cost, computing a sample;
 //! - [`merge`] assembles the outputs of a sharded run from its shards' directories;
 //! - [`Ensemble`]: K instances per cell and the confidence outputs (`ensemble.rs`);
 //! - [`write_outputs`] writes the arrays, images and sidecar from records delivered band by band;
@@ -18,6 +19,7 @@
 
 mod ensemble;
 mod error;
+mod estimate;
 pub mod figures;
 mod floquet;
 mod merge;
@@ -33,14 +35,16 @@ pub use ensemble::{
     DEFAULT_PERTURB, LABEL_SLOTS, LYAPUNOV_CLEARLY_POSITIVE,
 };
 pub use error::MapError;
+pub use estimate::{estimate, EstimateRun};
 pub use figures::Frame;
 pub use floquet::{write_floquet, FloquetSummary};
-pub use merge::{merge, MergeSpec};
+pub(crate) use merge::check_min_confidence;
+pub use merge::{check_covered, load_tile, merge, open_shards, MergeSpec};
 pub use outputs::{write_outputs, MapSummary, RecordBands, RunInfo, TileBands};
 pub use product::{run, MapReport, MapRun};
 pub use read::{load_map, read_grid, Layers, LoadedMap};
 pub use run::{
-    check_memory, manifest, run_in_dir, run_tiles, shard_cells, tiling, DirOutcome, DirRun,
-    RunReport,
+    check_memory, manifest, run_in_dir, run_tiled, run_tiles, shard_cells, tiling, DirOutcome,
+    DirRun, RunReport, Tiles,
 };
 pub use spec::{MapSpec, MapSpecBuilder, SpecError, MAX_BLOCK_ROWS};

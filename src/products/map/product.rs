@@ -2,15 +2,18 @@
 //! initial conditions per cell, Floquet refinement, curves drawn over it, shard and tiles) and
 //! [`run`] (checks, memory and cost, folder claim, the tiled or in-memory computation, outputs).
 
+use super::EstimateRun;
 use super::{check_memory, run_in_dir, shard_cells, DirOutcome, DirRun, FloquetSummary};
 use super::{Ensemble, MapSummary, RunReport, SpecError, DEFAULT_MIN_CONFIDENCE, DEFAULT_PERTURB};
 use super::{MapError, MapSpec};
-use crate::engine::select::EngineChoice;
+use crate::engine::cpu::Precision;
+use crate::engine::select::{Backend, EngineChoice};
 use crate::engine::Engine;
 use crate::job::{Plan, Shard};
 use crate::observe::Observer;
 use crate::orbit::NewtonSettings;
 use crate::products::driver::{self, Dest, ProductError};
+use crate::products::estimate::Estimate;
 use crate::products::multistability;
 use crate::products::overlay::{self, MapOverlay};
 use serde::Serialize;
@@ -169,6 +172,33 @@ impl MapRun {
         let k = spec.members() as u64;
         let cells = shard_cells(&spec, engine, self.tile, self.shard);
         Ok((cells * k, if k > 1 { "instances" } else { "cells" }))
+    }
+
+    /// `map --estimate`: what this run would cost under `plan` on `engine` (see
+    /// [`super::estimate`]), checked against `max_steps`; computes a sample, writes nothing.
+    pub fn estimate(
+        &self,
+        plan: &Plan,
+        engine: &dyn Engine,
+        max_steps: u64,
+        observer: &dyn Observer,
+    ) -> Result<Estimate, ProductError> {
+        let spec = self.spec()?;
+        let default_choice = EngineChoice {
+            backend: Backend::Cpu,
+            precision: Precision::F64,
+            threads: None,
+            adapter: None,
+        };
+        let opts = EstimateRun {
+            tile: self.tile,
+            shard: self.shard,
+            choice: self.engine_choice.as_ref().unwrap_or(&default_choice),
+            max_steps,
+            ics: self.ics,
+            floquet: self.floquet,
+        };
+        super::estimate(&spec, plan, engine, &opts, observer)
     }
 
     /// How the tiled driver runs this map into `dest`.
