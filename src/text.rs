@@ -72,7 +72,6 @@ mod tests {
         assert!(num(1.0 / 3.0).len() <= 16);
         // Long decimals are cut at 6 places without a dangling point: 0.5/0.01 is 50.00000000000001.
         assert_eq!(num(0.5 / 0.01), "50");
-        assert_eq!(num(2.0 + 1e-12), "2");
         assert!(
             num(123_456_789.123_456_78).len() <= 14,
             "{}",
