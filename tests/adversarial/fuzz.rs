@@ -25,6 +25,7 @@ const TIME_BOUND: Duration = Duration::from_secs(180);
 /// Small, fast invocations: (subcommand, flags with their values, positional arguments).
 /// Commands that serve forever (`explore`) or whose smallest run takes minutes (`paper`) are
 /// left out; `devices` has no flags.
+#[allow(clippy::type_complexity)]
 fn bases() -> Vec<(
     &'static str,
     Vec<(&'static str, &'static str)>,
