@@ -1,7 +1,8 @@
 //! A basin picture too large for one machine, cut into shards for a cluster's job array:
 //! `basins --shard I/N --out DIR` computes the grid cells of tiles I, I + N, ... into a run
-//! directory (checkpointed tile by tile, resumed when run again, like a map's), and [`merge`]
-//! assembles the shards: it reads their records, runs what needs the whole grid on the engine the
+//! directory (checkpointed tile by tile, resumed when run again, like a map's) through
+//! [`basins::run`] with [`BasinSpec::shard`], and [`crate::products::merge::run`] assembles the
+//! shards: it reads their records, runs what needs the whole grid on the engine the
 //! shards used (the probes, and the extra instances of the uncertainty exponent, whose points lie
 //! on the boundary found), clusters, and writes the outputs of an unsharded `basins` run.
 
@@ -158,7 +159,7 @@ fn engine_of(manifest: &Manifest) -> anyhow::Result<Box<dyn Engine>> {
 /// Checks that `dirs` hold shards of one basin picture that together cover its grid, then
 /// computes its probes and metrics on the shards' engine and writes the outputs of the whole
 /// picture into `out` (as [`basins::run`] does). The caller claims `out` (see
-/// [`crate::products::shards::run`]).
+/// [`crate::products::merge::run`]).
 pub(crate) fn merge(
     dirs: &[PathBuf],
     out: &Path,

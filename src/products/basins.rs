@@ -482,7 +482,7 @@ pub struct BasinSpec {
     #[serde(skip)]
     pub engine_choice: Option<EngineChoice>,
     /// Compute only this shard of the grid's tiles into a run directory, checkpointed tile by
-    /// tile (`None`: the whole picture); [`crate::products::shards::run`] assembles the shards.
+    /// tile (`None`: the whole picture); [`crate::products::merge::run`] assembles the shards.
     #[serde(skip)]
     pub shard: Option<Shard>,
     /// Cells per tile of a shard (`None`: the engine's preference); only with `shard`.
@@ -563,7 +563,7 @@ pub enum BasinReport {
     /// The whole picture is written.
     Picture(Box<BasinResult>),
     /// A shard's tiles are in the folder (assemble the shards with
-    /// [`crate::products::shards::run`]).
+    /// [`crate::products::merge::run`]).
     Shard(RunReport),
 }
 

@@ -48,7 +48,7 @@ const CALIBRATION_FIRST: usize = 1024;
 
 /// Measures `engine` on `batch(m)` (m instances of the job at one frequency) under `plan` with a
 /// fixed transient: a warm-up instance first (a GPU compiles its pipelines), then runs that grow
-/// until one lasts [`CALIBRATION_S`]: first in instances, up to the engine's tile (a GPU is only
+/// until one lasts `CALIBRATION_S` (0.5 s): first in instances, up to the engine's tile (a GPU is only
 /// busy with many), then in periods.
 pub fn calibrate(
     engine: &dyn Engine,

@@ -5,7 +5,8 @@
 //!   cost, folder claim, computation and outputs;
 //! - [`run_tiles`] is the resumable, sharded driver: tile by tile through an engine into a
 //!   [`crate::job::TileStore`] (the run directory on disk, or memory), reporting every finished
-//!   tile to the observer and stopping between tiles when it asks;
+//!   tile to the observer and stopping between tiles when it asks ([`run_tiled`]: the same for
+//!   any product cut into tiles of cells, a basin grid's shards too);
 //! - [`run_in_dir`] is the map on a run directory (opened or resumed, the run, the outputs)
 //!   without the product's claim and cost check, for a caller that owns the folder;
 //! - [`load_map`] reads a map directory back (spec, plan, arrays);
