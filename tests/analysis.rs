@@ -292,7 +292,7 @@ fn spec_at(f: f64, kind: CurrentKind, im: f64, ic: [f64; 2]) -> TrajectorySpec {
         },
         f,
         ic,
-        transient: (100.0 * f).round() as u64,
+        transient_periods: (100.0 * f).round() as u64,
         periods: 20,
         n: StepsPerPeriod::for_frequency(f, 2.5e-4, 400),
     }

@@ -4,13 +4,14 @@
 
 use magpend::classify::attractor::IdentityTolerance;
 use magpend::engine::cpu::{CpuEngine, Precision};
-use magpend::job::{AxisSpec, Job, Plan, Shard, Transient};
+use magpend::job::{AxisSpec, Plan, Shard, Transient};
 use magpend::model::{CurrentKind, Params, TorqueModel};
 use magpend::observe::{Counter, Event, Observer};
 use magpend::products::basin_metrics::MetricsSpec;
-use magpend::products::basin_shards::{self, ShardRun};
-use magpend::products::basins::{self, BasinGrid, BasinSpec};
-use magpend::products::map::MapError;
+use magpend::products::basins::{self, BasinGrid, BasinReport, BasinSpec};
+use magpend::products::driver::{Dest, ProductError};
+use magpend::products::map::{MapError, MergeSpec};
+use magpend::products::merge;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -62,13 +63,10 @@ fn files_equal(a: &Path, b: &Path) {
 #[test]
 fn basin_shards_merged_equal_the_unsharded_picture_and_an_interrupted_shard_resumes() {
     let spec = BasinSpec {
-        base: Job {
-            params: Params::paper(),
-            model: TorqueModel::Charges,
-            current: CurrentKind::Sine,
-            duty: 0.5,
-            instances: Vec::new(),
-        },
+        params: Params::paper(),
+        model: TorqueModel::Charges,
+        current: CurrentKind::Sine,
+        duty: 0.5,
         grid: BasinGrid {
             theta: AxisSpec {
                 min: -0.5,
@@ -90,6 +88,9 @@ fn basin_shards_merged_equal_the_unsharded_picture_and_an_interrupted_shard_resu
             ..MetricsSpec::default()
         }),
         images: true,
+        engine_choice: None,
+        shard: None,
+        tile: None,
     };
     let plan = Plan {
         transient: Transient::Fixed { periods: 100 },
@@ -99,11 +100,10 @@ fn basin_shards_merged_equal_the_unsharded_picture_and_an_interrupted_shard_resu
     let root = tempfile::tempdir().unwrap();
     let whole = root.path().join("whole");
     basins::run(
-        &whole,
-        &engine,
         &spec,
         &plan,
-        serde_json::json!({}),
+        &engine,
+        &Dest::new(&whole),
         &Counter::default(),
     )
     .unwrap();
@@ -111,41 +111,54 @@ fn basin_shards_merged_equal_the_unsharded_picture_and_an_interrupted_shard_resu
     let dirs: Vec<_> = (0..2)
         .map(|i| root.path().join(format!("shard-{i}")))
         .collect();
-    let opts = |i: usize| ShardRun {
-        dir: &dirs[i],
+    let shard = |i: usize| BasinSpec {
+        shard: Some(Shard { index: i, count: 2 }),
         tile: Some(16),
-        shard: Shard { index: i, count: 2 },
-        resume: false,
-        max_steps: u64::MAX,
+        ..spec.clone()
     };
-    basin_shards::run_shard(&spec, &plan, &engine, &opts(0), &Counter::default()).unwrap();
+    let run_shard = |i: usize, observer: &dyn Observer| {
+        basins::run(&shard(i), &plan, &engine, &Dest::new(&dirs[i]), observer)
+    };
+    run_shard(0, &Counter::default()).unwrap();
     let stop = StopAfter {
         after: 1,
         computed: AtomicUsize::new(0),
     };
-    let err = basin_shards::run_shard(&spec, &plan, &engine, &opts(1), &stop).unwrap_err();
+    let err = run_shard(1, &stop).unwrap_err();
     assert!(
         matches!(
-            err,
-            MapError::Interrupted {
-                done: 1,
-                total: 2,
-                ..
-            }
+            &err,
+            ProductError::Failed(e) if matches!(
+                e.downcast_ref::<MapError>(),
+                Some(MapError::Interrupted { done: 1, total: 2, .. })
+            )
         ),
         "{err}"
     );
-    let again =
-        basin_shards::run_shard(&spec, &plan, &engine, &opts(1), &Counter::default()).unwrap();
+    let Ok(BasinReport::Shard(again)) = run_shard(1, &Counter::default()) else {
+        panic!("the shard's rerun resumes it")
+    };
     assert_eq!((again.tiles, again.resumed), (2, 1));
 
-    let err = basin_shards::merge(&dirs[..1], &root.path().join("part"), &Counter::default())
-        .unwrap_err();
+    let part = MergeSpec {
+        dirs: dirs[..1].to_vec(),
+        min_confidence: 0.5,
+    };
+    let err = merge::run(
+        &part,
+        &Dest::new(&root.path().join("part")),
+        &Counter::default(),
+    )
+    .unwrap_err();
     assert!(
-        matches!(&err, MapError::MissingTiles { shards, .. } if shards == &[1]),
+        matches!(&err, ProductError::Invalid(text) if text.contains("shard(s) 1 of 2")),
         "{err}"
     );
     let merged = root.path().join("merged");
-    basin_shards::merge(&dirs, &merged, &Counter::default()).unwrap();
+    let all = MergeSpec {
+        dirs: dirs.clone(),
+        min_confidence: 0.5,
+    };
+    merge::run(&all, &Dest::new(&merged), &Counter::default()).unwrap();
     files_equal(&whole, &merged);
 }

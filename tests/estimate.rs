@@ -8,12 +8,12 @@ mod common;
 use magpend::classify::attractor::IdentityTolerance;
 use magpend::engine::cpu::{CpuEngine, Precision};
 use magpend::engine::select::{Backend, EngineChoice};
-use magpend::job::{AxisSpec, Job, MemoryStore, Plan, Shard, Transient};
+use magpend::job::{AxisSpec, MemoryStore, Plan, Shard, Transient};
 use magpend::model::{CurrentKind, Params, TorqueModel};
 use magpend::observe::Counter;
 use magpend::products::basin_estimate;
-use magpend::products::basin_shards::{self, ShardRun};
-use magpend::products::basins::{self, BasinGrid, BasinSpec};
+use magpend::products::basins::{self, BasinGrid, BasinReport, BasinSpec};
+use magpend::products::driver::Dest;
 use magpend::products::map::{self, EstimateRun, MapSpec};
 use std::path::Path;
 use std::sync::Mutex;
@@ -149,7 +149,7 @@ fn a_fixed_transient_is_estimated_exactly_for_the_job_its_shards_and_its_arrays(
         };
         let est = map::estimate(&spec, &plan, &engine, &opts, &Counter::default()).unwrap();
         let mine = est.shard.expect("a shard was asked for");
-        let run = map::run(
+        let run = map::run_tiles(
             &spec,
             &plan,
             &engine,
@@ -220,13 +220,10 @@ fn a_fixed_transient_basin_picture_is_estimated_exactly_with_its_probes_and_its_
     let _alone = ALONE.lock().unwrap_or_else(|p| p.into_inner());
     let axis = |min, max| AxisSpec { min, max, n: 8 };
     let spec = BasinSpec {
-        base: Job {
-            params: Params::paper(),
-            model: TorqueModel::Charges,
-            current: CurrentKind::Sine,
-            duty: 0.5,
-            instances: Vec::new(),
-        },
+        params: Params::paper(),
+        model: TorqueModel::Charges,
+        current: CurrentKind::Sine,
+        duty: 0.5,
         grid: BasinGrid {
             theta: axis(-0.5, 0.5),
             omega: axis(-1.0, 1.0),
@@ -237,6 +234,9 @@ fn a_fixed_transient_basin_picture_is_estimated_exactly_with_its_probes_and_its_
         tol: IdentityTolerance::default(),
         metrics: None,
         images: false,
+        engine_choice: None,
+        shard: None,
+        tile: None,
     };
     let plan = Plan {
         transient: Transient::Fixed { periods: 40 },
@@ -250,15 +250,16 @@ fn a_fixed_transient_basin_picture_is_estimated_exactly_with_its_probes_and_its_
         adapter: None,
     };
     let root = tempfile::tempdir().unwrap();
-    let whole = basins::run(
-        &root.path().join("whole"),
-        &engine,
+    let whole_dir = root.path().join("whole");
+    let Ok(BasinReport::Picture(whole)) = basins::run(
         &spec,
         &plan,
-        serde_json::json!({}),
+        &engine,
+        &Dest::new(&whole_dir),
         &Counter::default(),
-    )
-    .unwrap();
+    ) else {
+        panic!("the whole picture is computed")
+    };
 
     let mut shard_steps = 0;
     for index in 0..2 {
@@ -279,20 +280,20 @@ fn a_fixed_transient_basin_picture_is_estimated_exactly_with_its_probes_and_its_
         assert_eq!(est.instances, 66);
         let mine = est.shard.expect("a shard was asked for");
         let dir = root.path().join(format!("shard-{index}"));
-        let run = basin_shards::run_shard(
-            &spec,
+        let sharded = BasinSpec {
+            shard: Some(shard),
+            tile: Some(16),
+            ..spec.clone()
+        };
+        let Ok(BasinReport::Shard(run)) = basins::run(
+            &sharded,
             &plan,
             &engine,
-            &ShardRun {
-                dir: &dir,
-                tile: Some(16),
-                shard,
-                resume: false,
-                max_steps: u64::MAX,
-            },
+            &Dest::new(&dir),
             &Counter::default(),
-        )
-        .unwrap();
+        ) else {
+            panic!("shard {index}/2 is computed")
+        };
         assert_eq!(mine.steps.bound, run.computed_steps, "shard {index}/2");
         assert_eq!(mine.steps.expected, run.computed_steps, "shard {index}/2");
         shard_steps += run.computed_steps;

@@ -1,32 +1,30 @@
 //! `magpend basins`: basins of attraction over a θ0 × ω0 grid at fixed (f, I_m) (the paper's Fig 20b
 //! coexisting one-sided orbits).
 
-use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs};
+use super::common::{DynamicsArgs, EngineArgs, ParamArgs, PlanArgs, PointArgs};
 use super::parse::{self, AxisSpec};
 use super::progress::{Bar, Lines};
 use super::signal;
 use crate::analysis::basin_metrics::DEFAULT_BOX;
 use crate::classify::attractor::{self, IdentityTolerance};
-use crate::engine::Engine;
-use crate::job::tiles::Shard;
-use crate::job::{Job, Plan};
 use crate::observe::{Counter, Observer};
 use crate::products::basin_metrics::{BasinMetrics, MetricsSpec};
-use crate::products::basins::{self, legend_text, BasinGrid, BasinSpec};
-use crate::products::{basin_estimate, basin_shards};
+use crate::products::basins::{self, legend_text, BasinGrid, BasinReport, BasinSpec};
+use crate::products::driver::Dest;
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
-/// Arguments of `magpend basins`.
-#[derive(Args, Debug, serde::Serialize)]
+/// Arguments of `magpend basins` (`--im` defaults to 0.17 A, the current of the paper's Fig 20b
+/// basins, where the other point commands take 0.2 A).
+#[derive(Args, Debug)]
+#[command(mut_arg("im", |a| a.default_value("0.17")))]
 pub struct BasinsCmd {
     #[command(flatten)]
     params: ParamArgs,
     #[command(flatten)]
     dynamics: DynamicsArgs,
     #[command(flatten)]
-    #[serde(skip)]
     plan: PlanArgs,
     #[command(flatten)]
     engine: EngineArgs,
@@ -36,12 +34,8 @@ pub struct BasinsCmd {
     /// ω0 axis MIN:MAX:N in rad/s (N cells, initial conditions at cell centres).
     #[arg(long, value_name = "MIN:MAX:N", default_value = "-1:1:64", value_parser = parse::axis, allow_hyphen_values = true)]
     omega: AxisSpec,
-    /// Forcing frequency f, Hz (> 0).
-    #[arg(long = "f", value_name = "HZ", default_value_t = 3.2, value_parser = parse::positive, allow_negative_numbers = true)]
-    f: f64,
-    /// Current amplitude I_m, A.
-    #[arg(long = "im", value_name = "AMPS", default_value_t = 0.17, value_parser = parse::finite, allow_negative_numbers = true)]
-    im: f64,
+    #[command(flatten)]
+    point: PointArgs,
     /// Attractor identity: bin and matching tolerance on Poincaré θ, rad.
     #[arg(long, value_name = "RAD", default_value_t = attractor::DEFAULT_THETA, value_parser = parse::positive, allow_negative_numbers = true)]
     id_theta: f64,
@@ -64,33 +58,27 @@ pub struct BasinsCmd {
     alpha_samples: Option<u32>,
     /// Compute the arrays, attractors.json and the metrics only (no images).
     #[arg(long)]
-    #[serde(skip)]
     metrics_only: bool,
     /// Compute only shard I of N of the grid (tiles I, I+N, ...) into --out, checkpointed tile
     /// by tile (the same command again resumes it); `magpend merge DIR... --out OUT` assembles
     /// the shards and computes the probes and metrics there.
     #[arg(long, value_name = "I/N", value_parser = crate::job::tiles::Shard::parse)]
-    #[serde(skip)]
     shard: Option<crate::job::tiles::Shard>,
     /// Cells per tile of a shard, the unit of checkpointing (default: chosen by the engine).
     #[arg(long, value_name = "CELLS", value_parser = parse::count, requires = "shard")]
-    #[serde(skip)]
     tile: Option<u32>,
     /// Say what the picture would cost, computing only a sample: its instance-steps (at most,
     /// and expected: with the adaptive transient from 64 of its cells run in full; with --shard
     /// I/N the shard's and the merge's), the memory and disk of its outputs, and the time on each backend of this machine,
     /// each calibrated by a run of about half a second. Writes nothing.
     #[arg(long)]
-    #[serde(skip)]
     estimate: bool,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-basins")]
-    #[serde(skip)]
     out: PathBuf,
     /// Replace what --out holds if another product (or another run) wrote it: its files are
     /// removed first. A non-empty folder that magpend did not write is refused even so.
     #[arg(long)]
-    #[serde(skip)]
     force: bool,
 }
 
@@ -98,18 +86,15 @@ impl BasinsCmd {
     /// Computes the basins and writes their outputs.
     pub fn run(&self) -> Result<()> {
         let spec = BasinSpec {
-            base: Job {
-                params: self.params.load()?,
-                model: self.dynamics.model,
-                current: self.dynamics.current,
-                duty: self.dynamics.duty,
-                instances: Vec::new(),
-            },
+            params: self.params.load()?,
+            model: self.dynamics.model,
+            current: self.dynamics.current,
+            duty: self.dynamics.duty,
             grid: BasinGrid {
                 theta: self.theta,
                 omega: self.omega,
-                f: self.f,
-                im: self.im,
+                f: self.point.f,
+                im: self.point.im,
                 probes: self.probe.clone(),
             },
             tol: IdentityTolerance {
@@ -123,45 +108,56 @@ impl BasinsCmd {
                 ..MetricsSpec::default()
             }),
             images: !self.metrics_only,
+            engine_choice: Some(self.engine.choice()),
+            shard: self.shard,
+            tile: self.tile.map(|t| t as usize),
         };
         let plan = self.plan.plan(&self.dynamics)?;
-        self.plan.check_time(self.f);
+        self.plan.check_time(self.point.f);
         let engine = self.engine.engine()?;
         if self.estimate {
-            return self.estimate(&spec, &plan, engine.as_ref());
+            let lines: &dyn Observer = if self.engine.quiet {
+                &Counter::default()
+            } else {
+                &Lines
+            };
+            let estimate = spec.estimate(&plan, engine.as_ref(), self.plan.max_steps, lines)?;
+            print!("{estimate}");
+            return Ok(());
         }
-        if let Some(shard) = self.shard {
-            return self.run_shard(&spec, &plan, engine.as_ref(), shard);
-        }
-        let cells = self.theta.n.saturating_mul(self.omega.n);
-        let alpha_runs = spec.metrics.as_ref().map_or(0, |m| {
-            (m.samples_for(cells) as u64).saturating_mul(m.epsilons.len() as u64)
-        });
-        let total = (cells as u64)
-            .saturating_add(self.probe.len() as u64)
-            .saturating_add(alpha_runs);
-        super::common::check_cost(
-            &plan,
-            &[(self.f, total)],
-            engine.as_ref(),
-            total,
-            self.plan.max_steps,
-        )?;
-        let mut settings = super::common::run_settings(self, &spec.base.params)?;
-        settings["plan"] = serde_json::json!(plan);
-        let out = crate::io::outdir::claim_run(&self.out, "basins", &settings, self.force)?;
-        let bar = Bar::new(total, "cells", self.engine.quiet);
-        let res = basins::run(
-            &self.out,
-            engine.as_ref(),
-            &spec,
-            &plan,
-            self.engine.settings(),
-            &bar,
-        );
+        let dest = Dest {
+            force: self.force,
+            max_steps: self.plan.max_steps,
+            ..Dest::new(&self.out)
+        };
+        let bar = Bar::new(spec.progress(engine.as_ref()), "cells", self.engine.quiet);
+        // A shard stops between tiles at the first signal (its tiles are kept for a rerun).
+        let res = if spec.shard.is_some() {
+            basins::run(
+                &spec,
+                &plan,
+                engine.as_ref(),
+                &dest,
+                &signal::TileStops::new(&bar),
+            )
+        } else {
+            basins::run(&spec, &plan, engine.as_ref(), &dest, &bar)
+        };
         bar.finish();
-        let res = res?;
-        out.finish()?;
+        let res = match res? {
+            BasinReport::Picture(res) => res,
+            BasinReport::Shard(run) => {
+                let shard = spec.shard.expect("a shard's report");
+                println!(
+                    "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
+                    shard.index,
+                    shard.count,
+                    run.tiles,
+                    self.out.display()
+                );
+                return Ok(());
+            }
+        };
         if !self.engine.quiet {
             eprintln!(
                 "{}x{} basins in {:.1} s + {:.2} s clustering ({:.2e} instance-steps/s, {}): {} attractor(s)",
@@ -184,71 +180,6 @@ impl BasinsCmd {
             print_metrics(m);
         }
         println!("wrote {}", self.out.display());
-        Ok(())
-    }
-}
-
-impl BasinsCmd {
-    /// `--estimate`: the library's estimate of the picture, printed on stdout.
-    fn estimate(&self, spec: &BasinSpec, plan: &Plan, engine: &dyn Engine) -> Result<()> {
-        let opts = basin_estimate::EstimateRun {
-            tile: self.tile.map(|t| t as usize),
-            shard: self.shard,
-            choice: &self.engine.choice(),
-            max_steps: self.plan.max_steps,
-        };
-        let lines: &dyn Observer = if self.engine.quiet {
-            &Counter::default()
-        } else {
-            &Lines
-        };
-        print!(
-            "{}",
-            basin_estimate::estimate(spec, plan, engine, &opts, lines)?
-        );
-        Ok(())
-    }
-
-    /// `--shard I/N`: the shard's tiles into --out.
-    fn run_shard(
-        &self,
-        spec: &BasinSpec,
-        plan: &Plan,
-        engine: &dyn Engine,
-        shard: Shard,
-    ) -> Result<()> {
-        let out = crate::io::outdir::claim_run(
-            &self.out,
-            "basins",
-            &serde_json::Value::Null,
-            self.force,
-        )?;
-        let opts = basin_shards::ShardRun {
-            dir: &self.out,
-            tile: self.tile.map(|t| t as usize),
-            shard,
-            resume: false,
-            max_steps: self.plan.max_steps,
-        };
-        let tiling = basin_shards::tiling(spec, engine, opts.tile);
-        let cells: usize = shard
-            .tiles(tiling.count())
-            .iter()
-            .map(|&t| tiling.len_of(t))
-            .sum();
-        let bar = Bar::new(cells as u64, "cells", self.engine.quiet);
-        let observer = signal::TileStops::new(&bar);
-        let run = basin_shards::run_shard(spec, plan, engine, &opts, &observer);
-        bar.finish();
-        let run = run?;
-        out.finish()?;
-        println!(
-            "shard {}/{}: {} tiles in {}; assemble the shards with `magpend merge DIR... --out OUT`",
-            shard.index,
-            shard.count,
-            run.tiles,
-            self.out.display()
-        );
         Ok(())
     }
 }

@@ -4,8 +4,9 @@
 use super::progress::Lines;
 use crate::observe::{Event, Observer};
 use crate::products::basins::legend_text;
-use crate::products::map;
-use crate::products::shards::{self, Merged};
+use crate::products::driver::Dest;
+use crate::products::map::{self, MergeSpec};
+use crate::products::merge::{self, Merged};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -48,20 +49,18 @@ impl Observer for Quietly {
 }
 
 impl MergeCmd {
-    /// Checks that the shards belong to one job and cover it, then writes the map's outputs.
+    /// Checks that the shards belong to one job and cover it, then writes the outputs of the map
+    /// or basin picture they are shards of.
     pub fn run(&self) -> Result<()> {
-        // The run merged: the job of the shards (the first one's identity) and the threshold.
-        let job = crate::io::checkpoint::RunDir::read_manifest(&self.dirs[0])
-            .map_or(serde_json::Value::Null, |m| m.identity);
-        let settings = serde_json::json!({"job": job, "min_confidence": self.min_confidence});
-        let out = crate::io::outdir::claim_run(&self.out, "merge", &settings, self.force)?;
-        let merged = shards::merge(
-            &self.dirs,
-            &self.out,
-            self.min_confidence,
-            &Quietly(self.quiet),
-        )?;
-        out.finish()?;
+        let spec = MergeSpec {
+            dirs: self.dirs.clone(),
+            min_confidence: self.min_confidence,
+        };
+        let dest = Dest {
+            force: self.force,
+            ..Dest::new(&self.out)
+        };
+        let merged = merge::run(&spec, &dest, &Quietly(self.quiet))?;
         if !self.quiet {
             match &merged {
                 Merged::Map(summary) => super::map::report(summary, 0),

@@ -51,8 +51,9 @@ impl crate::choice::Choice for Backend {
     }
 }
 
-/// Everything needed to build an engine.
-#[derive(Clone, Debug)]
+/// Everything needed to build an engine (recorded in a product's `meta.json` as the engine asked
+/// for, beside the one that computed).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct EngineChoice {
     /// The backend.
     pub backend: Backend,
@@ -64,8 +65,27 @@ pub struct EngineChoice {
     pub adapter: Option<String>,
 }
 
-/// Builds the chosen engine; what `auto` decided goes to `observer`.
+impl EngineChoice {
+    /// Refuses a setting the backend ignores: an adapter with the CPU backend, threads with the
+    /// GPU backend.
+    pub fn check(&self) -> Result<()> {
+        if let (Some(a), Backend::Cpu) = (&self.adapter, self.backend) {
+            anyhow::bail!(
+                "--adapter '{}' names a GPU adapter, which --backend cpu does not use: expected --backend gpu or auto with it",
+                crate::text::truncate(a, 40)
+            );
+        }
+        if let (Some(t), Backend::Gpu) = (self.threads, self.backend) {
+            anyhow::bail!("--threads {t} sets the CPU engine's threads, which --backend gpu does not use: expected --backend cpu or auto with it");
+        }
+        Ok(())
+    }
+}
+
+/// Builds the chosen engine after [`EngineChoice::check`]; what `auto` decided goes to
+/// `observer`.
 pub fn build(choice: &EngineChoice, observer: &dyn Observer) -> Result<Box<dyn Engine>> {
+    choice.check()?;
     let named = choice.adapter.as_deref().map(AdapterChoice::Named);
     match choice.backend {
         Backend::Cpu => Ok(Box::new(CpuEngine::new(choice.precision, choice.threads)?)),

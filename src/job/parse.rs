@@ -2,8 +2,8 @@
 //! turns text into a value or rejects it with a message naming the value and what is accepted
 //! (no clap here; the CLI wraps these in its value parsers).
 
-use crate::io::text::num;
 pub use crate::job::{AxisSpec, PointRange};
+use crate::text::num;
 
 /// A finite number.
 pub fn finite(s: &str) -> Result<f64, String> {
@@ -78,10 +78,15 @@ pub fn big_count(s: &str) -> Result<u64, String> {
         Ok(v) if v >= 1.0 && v.fract() == 0.0 && v < 1.8446744073709552e19 => Ok(v as u64),
         _ => Err(format!(
             "'{}' is not a whole number from 1 to {}",
-            crate::io::text::truncate(s, 40),
+            crate::text::truncate(s, 40),
             u64::MAX
         )),
     }
+}
+
+/// A comma-separated list `V1,V2,...`, each value read by `value` (e.g. [`positive`]).
+pub fn list(s: &str, value: impl Fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, String> {
+    s.split(',').map(value).collect()
 }
 
 /// An initial condition `THETA0,OMEGA0` (rad, rad/s).
@@ -166,7 +171,7 @@ pub fn keys(s: &str) -> Result<Vec<crate::model::Key>, String> {
         let k = Key::from_name(part).ok_or_else(|| {
             format!(
                 "'{}' is not a parameter key: expected some of {}",
-                crate::io::text::truncate(part.trim(), 40),
+                crate::text::truncate(part.trim(), 40),
                 Key::ALL.map(Key::name).join(", ")
             )
         })?;

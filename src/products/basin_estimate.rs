@@ -39,7 +39,7 @@ pub fn estimate(
     opts: &EstimateRun<'_>,
     observer: &dyn Observer,
 ) -> Result<Estimate, ProductError> {
-    basins::check(spec).map_err(|e| ProductError::invalid(format!("{e:#}")))?;
+    basins::check(spec)?;
     let g = &spec.grid;
     let (rows, cols, cells) = (g.omega.n, g.theta.n, g.cells());
     let n = cost::steps_per_period(g.f, plan.dt_max, plan.min_steps)?.get() as u128;
@@ -133,8 +133,8 @@ pub fn estimate(
             "{cols}x{rows} basins at f = {} Hz, I_m = {} A, model {}, current {}, {} probe(s), {}",
             crate::io::text::num(g.f),
             crate::io::text::num(g.im),
-            spec.base.model.name(),
-            spec.base.current.name(),
+            spec.model.name(),
+            spec.current.name(),
             g.probes.len(),
             if alpha > 0 {
                 format!("{alpha} metric instances")

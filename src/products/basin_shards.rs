@@ -1,11 +1,13 @@
 //! A basin picture too large for one machine, cut into shards for a cluster's job array:
 //! `basins --shard I/N --out DIR` computes the grid cells of tiles I, I + N, ... into a run
-//! directory (checkpointed tile by tile, resumed when run again, like a map's), and [`merge`]
-//! assembles the shards: it reads their records, runs what needs the whole grid on the engine the
+//! directory (checkpointed tile by tile, resumed when run again, like a map's) through
+//! [`basins::run`] with [`BasinSpec::shard`], and [`crate::products::merge::run`] assembles the
+//! shards: it reads their records, runs what needs the whole grid on the engine the
 //! shards used (the probes, and the extra instances of the uncertainty exponent, whose points lie
 //! on the boundary found), clusters, and writes the outputs of an unsharded `basins` run.
 
 use super::basins::{self, BasinResult, BasinSpec};
+use super::driver::{self, Dest, ProductError};
 use super::map::{self, MapError, RunReport, Tiles};
 use crate::engine::cpu::Precision;
 use crate::engine::select::{self, Backend, EngineChoice};
@@ -17,21 +19,6 @@ use crate::observe::{Event, Observer};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// How a shard of a basin picture is run.
-#[derive(Clone, Copy, Debug)]
-pub struct ShardRun<'a> {
-    /// The shard's run directory.
-    pub dir: &'a Path,
-    /// Cells per tile (`None`: the engine's preference).
-    pub tile: Option<usize>,
-    /// The shard.
-    pub shard: Shard,
-    /// Refuse to start: only continue a run already in `dir`.
-    pub resume: bool,
-    /// Most instance-steps the shard may cost.
-    pub max_steps: u64,
-}
 
 /// The tiling of `spec`'s grid on `engine`: blocks of `tile` cells (or the engine's tile), up to
 /// [`map::MAX_BLOCK_ROWS`] ω0-rows tall.
@@ -49,7 +36,10 @@ pub fn tiling(spec: &BasinSpec, engine: &dyn Engine, tile: Option<usize>) -> Til
 /// the merge must agree on).
 fn identity_spec(spec: &BasinSpec) -> Value {
     json!({
-        "base": Job { instances: Vec::new(), ..spec.base.clone() },
+        "params": spec.params,
+        "model": spec.model,
+        "current": spec.current,
+        "duty": spec.duty,
         "grid": spec.grid,
         "tol": spec.tol,
         "metrics": spec.metrics,
@@ -61,11 +51,17 @@ fn identity_spec(spec: &BasinSpec) -> Value {
 fn spec_of(value: &Value) -> anyhow::Result<BasinSpec> {
     let field = |name: &str| value.get(name).cloned().unwrap_or(Value::Null);
     Ok(BasinSpec {
-        base: serde_json::from_value(field("base"))?,
+        params: serde_json::from_value(field("params"))?,
+        model: serde_json::from_value(field("model"))?,
+        current: serde_json::from_value(field("current"))?,
+        duty: serde_json::from_value(field("duty"))?,
         grid: serde_json::from_value(field("grid"))?,
         tol: serde_json::from_value(field("tol"))?,
         metrics: serde_json::from_value(field("metrics"))?,
         images: serde_json::from_value(field("images"))?,
+        engine_choice: None,
+        shard: None,
+        tile: None,
     })
 }
 
@@ -82,53 +78,58 @@ pub fn cells_job(spec: &BasinSpec, cells: &[usize]) -> Job {
                 ic: [g.theta.centre(c % n_theta), g.omega.centre(c / n_theta)],
             })
             .collect(),
-        ..spec.base.clone()
+        params: spec.params.clone(),
+        model: spec.model,
+        current: spec.current,
+        duty: spec.duty,
     }
 }
 
-/// Computes the tiles of `opts.shard` of the picture `spec` into `opts.dir` (continuing the
-/// shard's run there, refused if it is another job's or shard's), reporting every tile to
-/// `observer` and stopping between tiles when it asks.
-pub fn run_shard(
+/// [`basins::run`] with a shard: computes the tiles of `shard` of the picture `spec` (checked
+/// by the caller) into `dest.dir` (claimed for `basins`; continuing the shard's run there,
+/// refused if it is another job's or shard's), after checking the shard's cost against
+/// `dest.max_steps`; reports every tile to `observer` and stops between tiles when it asks.
+pub(crate) fn run_shard(
     spec: &BasinSpec,
     plan: &Plan,
     engine: &dyn Engine,
-    opts: &ShardRun<'_>,
+    shard: Shard,
+    dest: &Dest<'_>,
     observer: &dyn Observer,
-) -> Result<RunReport, MapError> {
-    basins::check(spec).map_err(MapError::Io)?;
-    let tiling = tiling(spec, engine, opts.tile);
-    let cells: u64 = opts
-        .shard
-        .tiles(tiling.count())
-        .iter()
-        .map(|&t| tiling.len_of(t) as u64)
-        .sum();
-    crate::products::driver::check_cost(
-        plan,
-        &[(spec.grid.f, cells)],
-        engine,
-        cells,
-        opts.max_steps,
-    )
-    .map_err(|e| MapError::Io(e.into()))?;
-    crate::io::atomic::prepare_dir(opts.dir).map_err(MapError::Io)?;
+) -> Result<RunReport, ProductError> {
+    let tiling = tiling(spec, engine, spec.tile);
+    let cells = shard_cells(spec, engine, shard);
+    driver::check_cost(plan, &[(spec.grid.f, cells)], engine, cells, dest.max_steps)?;
+    // The shard's identity is its run manifest (a rerun compares it), as a tiled map's.
+    let out = driver::claim(dest, "basins", &Value::Null)?;
     let manifest = Manifest::new(
         "basins",
         identity_spec(spec),
         json!(plan),
         engine.identity(),
         tiling,
-        opts.shard,
+        shard,
     );
-    let store = RunDir::open(opts.dir, manifest, opts.resume)?;
+    let store = RunDir::open(dest.dir, manifest, dest.resume).map_err(MapError::from)?;
     let tiles = Tiles {
         job: &|cells| cells_job(spec, cells),
         per_cell: 1,
     };
-    let report = map::run_tiles(&tiles, plan, engine, &store, opts.shard, observer)?;
+    let report = map::run_tiled(&tiles, plan, engine, &store, shard, observer)?;
     observer.event(&Event::TilesFinished);
+    out.finish()?;
     Ok(report)
+}
+
+/// Cells of `shard` of the picture `spec` cut into `spec.tile`'s tiles on `engine` (e.g. the
+/// length of a progress bar).
+pub fn shard_cells(spec: &BasinSpec, engine: &dyn Engine, shard: Shard) -> u64 {
+    let tiling = tiling(spec, engine, spec.tile);
+    shard
+        .tiles(tiling.count())
+        .iter()
+        .map(|&t| tiling.len_of(t) as u64)
+        .sum()
 }
 
 /// Whether the run directory `dir` holds a shard of a basin picture.
@@ -157,8 +158,9 @@ fn engine_of(manifest: &Manifest) -> anyhow::Result<Box<dyn Engine>> {
 
 /// Checks that `dirs` hold shards of one basin picture that together cover its grid, then
 /// computes its probes and metrics on the shards' engine and writes the outputs of the whole
-/// picture into `out` (as [`basins::run`] does).
-pub fn merge(
+/// picture into `out` (as [`basins::run`] does). The caller claims `out` (see
+/// [`crate::products::merge::run`]).
+pub(crate) fn merge(
     dirs: &[PathBuf],
     out: &Path,
     observer: &dyn Observer,

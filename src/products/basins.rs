@@ -1,14 +1,21 @@
 //! Basins of attraction: a θ0 × ω0 grid of initial conditions at fixed (f, I_m), every record
 //! assigned to an attractor (see [`crate::classify::attractor`]), and the outputs.
 
+use super::basin_estimate;
 use super::basin_metrics::{self, BasinMetrics, MetricsSpec};
+use super::driver::{self, Dest, ProductError};
+use super::estimate::Estimate;
+use super::map::RunReport;
 use crate::classify::attractor::{
     cluster, Attractor, AttractorKind, Clustering, Cycles, IdentityTolerance,
 };
+use crate::engine::cpu::Precision;
+use crate::engine::select::{Backend, EngineChoice};
 use crate::engine::{instance_steps, run_job, Engine, Progress};
 use crate::io::{self, npy};
-use crate::job::{AxisSpec, Instance, Job, Plan, Record};
+use crate::job::{AxisSpec, Instance, Job, Plan, Record, Shard};
 use crate::model::{CurrentKind, Params, TorqueModel};
+use crate::observe::Observer;
 use crate::render::map_image::{write_figure, write_raw, ColorGrid, Key, MapFigure};
 use crate::render::palette::{Rgb, DIVERGED};
 use crate::trajectory::record_cycle;
@@ -447,27 +454,40 @@ fn finite(v: f64) -> Value {
     }
 }
 
-/// What `magpend basins` computes.
-#[derive(Clone, Debug)]
+/// What `magpend basins` computes (serialised, with the plan and the engine's identity, as the
+/// settings of its folder).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct BasinSpec {
-    /// Parameter set, model, current and duty (its instances are ignored).
-    pub base: Job,
-    /// The grid of initial conditions and the probes.
+    /// The parameter set.
+    pub params: Params,
+    /// Torque model.
+    pub model: TorqueModel,
+    /// Current shape (sine or square: basins need a forcing period).
+    pub current: CurrentKind,
+    /// Duty of the square current (0.5 for the others).
+    pub duty: f64,
+    /// The grid of initial conditions and the probes, at (f, I_m).
+    #[serde(flatten)]
     pub grid: BasinGrid,
     /// Attractor identity tolerances.
     pub tol: IdentityTolerance,
     /// The basin metrics to compute (`None`: none).
     pub metrics: Option<MetricsSpec>,
-    /// Whether to write the images (`basins --metrics-only` does not).
+    /// Whether to write the images (`basins --metrics-only` does not): not part of the run's
+    /// identity.
+    #[serde(skip)]
     pub images: bool,
-}
-
-impl BasinSpec {
-    /// The job: the grid's cells row-major, then the probes.
-    pub fn job(&self) -> Job {
-        let b = &self.base;
-        self.grid.job(b.params.clone(), b.model, b.current, b.duty)
-    }
+    /// The engine asked for, recorded in `meta.json` beside the engine that computed (`None`:
+    /// not recorded).
+    #[serde(skip)]
+    pub engine_choice: Option<EngineChoice>,
+    /// Compute only this shard of the grid's tiles into a run directory, checkpointed tile by
+    /// tile (`None`: the whole picture); [`crate::products::merge::run`] assembles the shards.
+    #[serde(skip)]
+    pub shard: Option<Shard>,
+    /// Cells per tile of a shard (`None`: the engine's preference); only with `shard`.
+    #[serde(skip)]
+    pub tile: Option<usize>,
 }
 
 /// Why a basin picture cannot be computed.
@@ -483,39 +503,128 @@ pub struct TooManyCells {
     pub omega: usize,
 }
 
-/// Computes the basins of `spec` on `engine` and writes their outputs into `dir` (created if
-/// needed); `settings` (an object) joins the grid's in `meta.json`.
-pub fn run(
-    dir: &Path,
-    engine: &dyn Engine,
-    spec: &BasinSpec,
-    plan: &Plan,
-    settings: Value,
-    progress: &dyn Progress,
-) -> Result<BasinResult> {
-    check(spec)?;
-    crate::io::atomic::prepare_dir(dir)?;
-    let job = spec.job();
-    let res = compute(engine, &job, plan, spec.grid.clone(), spec.tol, progress)?;
-    finish(dir, engine, spec, plan, &job, res, settings, progress)
+impl BasinSpec {
+    /// Instances in all: the grid's cells, the probes and the metrics' ε-runs (the length of a
+    /// progress bar, and what the cost is counted for).
+    pub fn instances(&self) -> u64 {
+        let cells = self.grid.theta.n.saturating_mul(self.grid.omega.n);
+        let alpha_runs = self.metrics.as_ref().map_or(0, |m| {
+            (m.samples_for(cells) as u64).saturating_mul(m.epsilons.len() as u64)
+        });
+        (cells as u64)
+            .saturating_add(self.grid.probes.len() as u64)
+            .saturating_add(alpha_runs)
+    }
+
+    /// Instances of the run: [`Self::instances`], or the cells of the shard (the length of a
+    /// progress bar).
+    pub fn progress(&self, engine: &dyn Engine) -> u64 {
+        match self.shard {
+            Some(shard) => super::basin_shards::shard_cells(self, engine, shard),
+            None => self.instances(),
+        }
+    }
+
+    /// `basins --estimate`: what this picture (and its shard) would cost under `plan` on
+    /// `engine` (see [`super::basin_estimate`]), checked against `max_steps`; computes a sample,
+    /// writes nothing.
+    pub fn estimate(
+        &self,
+        plan: &Plan,
+        engine: &dyn Engine,
+        max_steps: u64,
+        observer: &dyn Observer,
+    ) -> Result<Estimate, ProductError> {
+        let default_choice = EngineChoice {
+            backend: Backend::Cpu,
+            precision: Precision::F64,
+            threads: None,
+            adapter: None,
+        };
+        let opts = basin_estimate::EstimateRun {
+            tile: self.tile,
+            shard: self.shard,
+            choice: self.engine_choice.as_ref().unwrap_or(&default_choice),
+            max_steps,
+        };
+        basin_estimate::estimate(self, plan, engine, &opts, observer)
+    }
+
+    /// The grid's job (probes included).
+    pub fn job(&self) -> Job {
+        self.grid
+            .job(self.params.clone(), self.model, self.current, self.duty)
+    }
 }
 
-/// Refuses a basin spec that cannot be computed: a current without a forcing period, a grid of
-/// more cells than records can index.
-pub fn check(spec: &BasinSpec) -> Result<()> {
-    if spec.base.current == CurrentKind::Dc {
-        return Err(super::NoForcingPeriod {
-            purpose: "for basins",
-        }
-        .into());
+/// What [`run`] produced.
+#[derive(Debug)]
+pub enum BasinReport {
+    /// The whole picture is written.
+    Picture(Box<BasinResult>),
+    /// A shard's tiles are in the folder (assemble the shards with
+    /// [`crate::products::merge::run`]).
+    Shard(RunReport),
+}
+
+/// `magpend basins`: checks `spec` (current, duty, grid, shard and tile) and `plan`, checks the
+/// cost of every cell, probe and metrics run (of a shard: its cells) against `dest.max_steps` and
+/// the memory, claims `dest.dir` for `basins`, computes the basins on `engine` (progress to
+/// `observer`) and writes their outputs; with `spec.shard`, computes only that shard's tiles into
+/// a run directory (see [`super::basin_shards`]), stopping between tiles when the observer asks.
+pub fn run(
+    spec: &BasinSpec,
+    plan: &Plan,
+    engine: &dyn Engine,
+    dest: &Dest<'_>,
+    observer: &dyn Observer,
+) -> Result<BasinReport, ProductError> {
+    check(spec)?;
+    driver::check_plan(plan)?;
+    if let Some(shard) = spec.shard {
+        return super::basin_shards::run_shard(spec, plan, engine, shard, dest, observer)
+            .map(BasinReport::Shard);
+    }
+    if let Some(tile) = spec.tile {
+        return Err(ProductError::invalid(format!(
+            "--tile {tile} cuts the shards of a picture into tiles: expected --shard with it"
+        )));
     }
     let g = &spec.grid;
+    let total = spec.instances();
+    driver::check_cost(plan, &[(g.f, total)], engine, total, dest.max_steps)?;
+    let mut identity = driver::settings_of(spec);
+    identity["plan"] = json!(plan);
+    identity["engine"] = engine.identity();
+    let out = driver::claim(dest, "basins", &identity)?;
+    let job = spec.job();
+    let res = compute(engine, &job, plan, g.clone(), spec.tol, observer)?;
+    let res = finish(dest.dir, engine, spec, plan, &job, res, json!({}), observer)?;
+    out.finish()?;
+    Ok(BasinReport::Picture(Box::new(res)))
+}
+
+/// Refuses a basin spec that cannot be computed: a current without a forcing period, a duty
+/// with another current than square, a grid of more cells than records can index.
+pub fn check(spec: &BasinSpec) -> Result<(), ProductError> {
+    if spec.current == CurrentKind::Dc {
+        return Err(ProductError::invalid(format!(
+            "--{}",
+            super::NoForcingPeriod {
+                purpose: "for basins",
+            }
+        )));
+    }
+    driver::check_duty(spec.current, spec.duty)?;
+    let g = &spec.grid;
     if (g.theta.n as u64).saturating_mul(g.omega.n as u64) > u32::MAX as u64 {
-        return Err(TooManyCells {
-            theta: g.theta.n,
-            omega: g.omega.n,
-        }
-        .into());
+        return Err(ProductError::invalid(
+            TooManyCells {
+                theta: g.theta.n,
+                omega: g.omega.n,
+            }
+            .to_string(),
+        ));
     }
     Ok(())
 }
@@ -531,12 +640,12 @@ pub fn finish(
     job: &Job,
     mut res: BasinResult,
     settings: Value,
-    progress: &dyn Progress,
+    observer: &dyn Observer,
 ) -> Result<BasinResult> {
     let g = &spec.grid;
     if let Some(m) = &spec.metrics {
         res.metrics = Some(basin_metrics::compute(
-            engine, job, plan, &res, m, progress,
+            engine, job, plan, &res, m, observer,
         )?);
     }
     let mut all = json!({
@@ -550,6 +659,9 @@ pub fn finish(
         "probes": g.probes,
         "engine": res.engine,
     });
+    if let Some(choice) = &spec.engine_choice {
+        crate::io::sidecar::extend(&mut all, &json!(choice));
+    }
     crate::io::sidecar::extend(&mut all, &settings);
     if let Some(m) = &spec.metrics {
         all["metrics"] = json!(m);

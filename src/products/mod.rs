@@ -1,8 +1,9 @@
 //! Products: what each command delivers, computed through an engine (or the analysis) and
 //! written as outputs. Each product's driver lives here, so a library caller gets exactly what the
 //! CLI writes: [`map`] (resumable, sharded, merged), [`basins`], [`sweep`], [`multistability`],
-//! [`trajectory`], [`hb`], [`statics`], [`paper`], and [`overlay`] (curves over a map);
-//! [`estimate`] says what a job will cost before it runs; [`shards`] merges the shards of a map or
+//! [`trajectory`], [`hb`], [`statics`], [`paper`], [`overlay`] (curves over a map), [`classify`] and
+//! [`compare`] (measured records), and [`convert`] (between the torque models' constants);
+//! [`estimate`] says what a job will cost before it runs; [`merge`] assembles the shards of a map or
 //! of a basin picture ([`basin_shards`]).
 
 pub mod basin_estimate;
@@ -12,17 +13,18 @@ pub mod basins;
 pub mod classify;
 pub mod compare;
 pub mod continuation;
+pub mod convert;
 pub mod curves;
 pub mod driver;
 pub mod estimate;
 pub mod fit;
 pub mod hb;
 pub mod map;
+pub mod merge;
 pub mod multistability;
 pub mod orbit;
 pub mod overlay;
 pub mod paper;
-pub mod shards;
 pub mod statics;
 pub mod sweep;
 pub mod trajectory;

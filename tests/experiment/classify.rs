@@ -138,7 +138,7 @@ fn an_engine_trajectory_sampled_like_a_record_classifies_as_the_engine_did() {
             },
             f,
             ic: [0.1, 0.0],
-            transient: (150.0 * f) as u64,
+            transient_periods: (150.0 * f) as u64,
             periods: 64,
             n: Plan::default().steps(f),
         };

@@ -341,7 +341,7 @@ pub(super) fn compare(
                     current: e.drive.current(),
                     f: t.f,
                     ic: t.start,
-                    transient: t.transient,
+                    transient_periods: t.transient,
                     periods: t.periods,
                     n: t.n,
                 };

@@ -4,67 +4,131 @@
 use super::outputs::{write_outputs, MapSummary, RunInfo, TileBands};
 use super::{MapError, MapSpec};
 use crate::io::checkpoint::{first_difference, RunDir};
+use crate::job::tiles::Tiling;
 use crate::job::{Plan, Record, Stored, TileStore};
 use crate::observe::{Event, Observer};
+use crate::products::driver::{self, Dest, ProductError};
 use serde_json::{json, Value};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Checks that `dirs` (each written by a map run with a shard) hold shards of one job that
-/// together cover it, then writes the map's outputs into `out`. A damaged tile is read from
-/// another directory holding it if there is one (reported to `observer`). Ensemble maps mark
-/// cells below `min_confidence` as uncertain in `figure.png`.
+/// What `magpend merge` assembles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MergeSpec {
+    /// The shards' run directories (each written by a map run with a shard).
+    pub dirs: Vec<PathBuf>,
+    /// Ensemble maps: cells whose confidence is below this are marked uncertain in
+    /// `figure.png`.
+    pub min_confidence: f64,
+}
+
+/// `magpend merge`: checks that `spec.dirs` hold shards of one job that together cover it,
+/// claims `dest.dir` for `merge` (its settings: the job and the threshold) and writes the map's
+/// outputs there. A damaged tile is read from another directory holding it if there is one
+/// (reported to `observer`).
+///
+/// No plan, no engine and no cost: nothing is integrated, the shards' records are assembled.
 pub fn merge(
-    dirs: &[PathBuf],
-    out: &Path,
-    min_confidence: f64,
+    spec: &MergeSpec,
+    dest: &Dest<'_>,
     observer: &dyn Observer,
-) -> Result<MapSummary, MapError> {
+) -> Result<MapSummary, ProductError> {
     let started = Instant::now();
-    let runs = open_shards(dirs)?;
-    let first = &runs[0].manifest;
-    if first.kind() != "map" {
-        return Err(MapError::NotAMap {
-            dir: dirs[0].clone(),
-            kind: first.kind().to_string(),
-        });
+    check_min_confidence(spec.min_confidence)?;
+    let shards = Shards::open(&spec.dirs)?;
+    let settings =
+        json!({"job": shards.runs[0].manifest.identity, "min_confidence": spec.min_confidence});
+    let out = driver::claim(dest, "merge", &settings)?;
+    let summary = shards.write(&spec.dirs, dest.dir, spec.min_confidence, started, observer)?;
+    out.finish()?;
+    Ok(summary)
+}
+
+/// Refuses a confidence threshold outside [0, 1].
+pub(crate) fn check_min_confidence(min_confidence: f64) -> Result<(), ProductError> {
+    if !(0.0..=1.0).contains(&min_confidence) {
+        return Err(ProductError::invalid(format!(
+            "--min-confidence {min_confidence} is out of range: expected a share in [0, 1]"
+        )));
     }
-    let spec: MapSpec = serde_json::from_value(first.identity["spec"].clone())
-        .map_err(|e| MapError::Io(anyhow::Error::from(e).context("manifest spec")))?;
-    let plan: Plan = serde_json::from_value(first.identity["plan"].clone())
-        .map_err(|e| MapError::Io(anyhow::Error::from(e).context("manifest plan")))?;
-    let tiling = first.tiling;
-    check_covered(&runs)?;
-    crate::io::atomic::prepare_dir(out).map_err(MapError::Io)?;
-    let load = |t: usize, n: usize| load_tile(&runs, t, n, observer);
-    let engine = engine_words(&first.identity["engine"]);
-    let mut settings = spec.settings();
-    settings["engine"] = first.identity["engine"].clone();
-    settings["tiling"] = json!(tiling);
-    settings["merged_from"] = json!(dirs);
-    let bands = TileBands {
-        tiling,
-        per_cell: spec.members(),
-        load: &load,
-    };
-    write_outputs(
-        out,
-        &spec,
-        &plan,
-        &bands,
-        RunInfo {
-            wall_s: started.elapsed().as_secs_f64(),
-            engine: &engine,
-            computed_steps: Some(0),
-            min_confidence,
-        },
-        settings,
-    )
-    .map_err(|e| match e.downcast::<MapError>() {
-        Ok(m) => m,
-        Err(e) => MapError::Io(e),
-    })
+    Ok(())
+}
+
+/// The shards of one job, checked to cover it.
+struct Shards {
+    runs: Vec<RunDir>,
+    spec: MapSpec,
+    plan: Plan,
+    tiling: Tiling,
+}
+
+impl Shards {
+    /// Opens `dirs` and checks that they hold shards of one job, cut the same way, that
+    /// together cover it.
+    fn open(dirs: &[PathBuf]) -> Result<Self, MapError> {
+        let runs = open_shards(dirs)?;
+        let first = &runs[0].manifest;
+        if first.kind() != "map" {
+            return Err(MapError::NotAMap {
+                dir: dirs[0].clone(),
+                kind: first.kind().to_string(),
+            });
+        }
+        let spec: MapSpec = serde_json::from_value(first.identity["spec"].clone())
+            .map_err(|e| MapError::Io(anyhow::Error::from(e).context("manifest spec")))?;
+        let plan: Plan = serde_json::from_value(first.identity["plan"].clone())
+            .map_err(|e| MapError::Io(anyhow::Error::from(e).context("manifest plan")))?;
+        let tiling = first.tiling;
+        check_covered(&runs)?;
+        Ok(Shards {
+            runs,
+            spec,
+            plan,
+            tiling,
+        })
+    }
+
+    /// Writes the map's outputs into `out` (see [`merge`]).
+    fn write(
+        &self,
+        dirs: &[PathBuf],
+        out: &Path,
+        min_confidence: f64,
+        started: Instant,
+        observer: &dyn Observer,
+    ) -> Result<MapSummary, MapError> {
+        let (runs, spec, plan, tiling) = (&self.runs, &self.spec, &self.plan, self.tiling);
+        let first = &runs[0].manifest;
+        let load = |t: usize, n: usize| load_tile(runs, t, n, observer);
+        let engine = engine_words(&first.identity["engine"]);
+        let mut settings = spec.settings();
+        settings["engine"] = first.identity["engine"].clone();
+        settings["tiling"] = json!(tiling);
+        settings["merged_from"] = json!(dirs);
+        let bands = TileBands {
+            tiling,
+            per_cell: spec.members(),
+            load: &load,
+        };
+        write_outputs(
+            out,
+            spec,
+            plan,
+            &bands,
+            RunInfo {
+                wall_s: started.elapsed().as_secs_f64(),
+                engine: &engine,
+                computed_steps: Some(0),
+                min_confidence,
+            },
+            settings,
+        )
+        .map_err(|e| match e.downcast::<MapError>() {
+            Ok(m) => m,
+            Err(e) => MapError::Io(e),
+        })
+    }
 }
 
 /// Opens the run directories `dirs` of a merge: they must hold shards of one job (naming the

@@ -1,10 +1,14 @@
 //! The (f, I_m) periodicity map of the paper's Figs 16 and 17.
 //!
 //! - [`MapSpec`] (made by [`MapSpec::builder`]) says what is computed;
-//! - [`run`] is the resumable, sharded driver: tile by tile through an engine into a
+//! - [`run`] is `magpend map` as one call ([`MapRun`]: the map and its modes): checks, memory and
+//!   cost, folder claim, computation and outputs;
+//! - [`run_tiles`] is the resumable, sharded driver: tile by tile through an engine into a
 //!   [`crate::job::TileStore`] (the run directory on disk, or memory), reporting every finished
-//!   tile to the observer and stopping between tiles when it asks;
-//! - [`run_in_dir`] is `magpend map`: the run directory opened or resumed, the run, the outputs;
+//!   tile to the observer and stopping between tiles when it asks ([`run_tiled`]: the same for
+//!   any product cut into tiles of cells, a basin grid's shards too);
+//! - [`run_in_dir`] is the map on a run directory (opened or resumed, the run, the outputs)
+//!   without the product's claim and cost check, for a caller that owns the folder;
 //! - [`load_map`] reads a map directory back (spec, plan, arrays);
 //! - [`estimate`] (`map --estimate`) says what a map and its shards will cost, computing a sample;
 //! - [`merge`] assembles the outputs of a sharded run from its shards' directories;
@@ -21,6 +25,7 @@ pub mod figures;
 mod floquet;
 mod merge;
 mod outputs;
+mod product;
 mod read;
 mod run;
 mod spec;
@@ -34,10 +39,13 @@ pub use error::MapError;
 pub use estimate::{estimate, EstimateRun};
 pub use figures::Frame;
 pub use floquet::{write_floquet, FloquetSummary};
-pub use merge::{check_covered, load_tile, merge, open_shards};
+pub(crate) use merge::check_min_confidence;
+pub use merge::{check_covered, load_tile, merge, open_shards, MergeSpec};
 pub use outputs::{write_outputs, MapSummary, RecordBands, RunInfo, TileBands};
+pub use product::{run, MapReport, MapRun};
 pub use read::{load_map, read_grid, Layers, LoadedMap};
 pub use run::{
-    check_memory, manifest, run, run_in_dir, run_tiles, DirOutcome, DirRun, RunReport, Tiles,
+    check_memory, manifest, run_in_dir, run_tiled, run_tiles, shard_cells, tiling, DirOutcome,
+    DirRun, RunReport, Tiles,
 };
 pub use spec::{MapSpec, MapSpecBuilder, SpecError, MAX_BLOCK_ROWS};
