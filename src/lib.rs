@@ -116,9 +116,11 @@
 pub mod analysis;
 pub mod choice;
 pub mod classify;
+#[cfg(feature = "cli")]
 #[doc(hidden)]
 pub mod cli;
 pub mod engine;
+#[cfg(feature = "cli")]
 pub mod explore;
 pub mod integrate;
 pub mod io;
