@@ -11,11 +11,11 @@ import magpend
 
 ROOT = Path(__file__).resolve().parents[2]
 
-#: A small map with varied labels that computes in about a second on two cores.
-SMALL = dict(f=(2.0, 6.0, 6), im=(0.5, 3.0, 4))
-SMALL_FLAGS = ["--f", "2:6:6", "--im", "0.5:3:4"]
-PLAN = magpend.Plan(transient=60, samples=20, lyapunov=True)
-PLAN_FLAGS = ["--transient", "60", "--samples", "20", "--lyapunov"]
+#: A small map with period-2 and chaotic cells that computes in about two seconds on two cores.
+SMALL = dict(f=(2.5, 4.5, 6), im=(0.05, 0.45, 4))
+SMALL_FLAGS = ["--f", "2.5:4.5:6", "--im", "0.05:0.45:4"]
+PLAN = magpend.Plan(transient=150, samples=20, lyapunov=True)
+PLAN_FLAGS = ["--transient", "150", "--samples", "20", "--lyapunov"]
 
 
 @pytest.fixture(scope="session")

@@ -19,7 +19,8 @@ def test_map_arrays_are_the_cli_files_byte_for_byte(cli, tmp_path):
         same_array(got, tmp_path / "cli" / f"{name}.npy")
     # Row 0 is the lowest I_m; the axes are the cell centres.
     assert r.label.shape == (4, 6) and r.label.dtype == np.int8
-    assert r.im[0] == 0.5 + 2.5 / 8 and r.f[-1] == 6.0 - 4.0 / 12
+    assert np.allclose(r.im, 0.05 + 0.1 * (np.arange(4) + 0.5))
+    assert np.allclose(r.f, 2.5 + 2 / 6 * (np.arange(6) + 0.5))
     assert len(set(r.label.ravel())) > 1, "a map of one label compares little"
     assert r.meta["command"] == "map"
 
