@@ -421,7 +421,7 @@ def sweep(
     """A bifurcation sweep (``magpend sweep``): ``axis`` is ``"im:MIN:MAX:N"`` (A) or
     ``"f:MIN:MAX:N"`` (Hz), N points with both ends; ``f`` (Hz) / ``im`` (A): the fixed values of
     the other parameter (a number or a list, one sweep each); ``direction``: ``"both"``, ``"up"``,
-    ``"down"`` or ``"independent"`` (the names of :data:`CHOICES`\\ ``["direction"]``).
+    ``"down"`` or ``"independent"`` (``CHOICES["direction"]``).
 
     Returns a :class:`Result` whose files are the command's (branch CSVs, figures, meta.json).
     """

@@ -137,7 +137,10 @@ impl<'a, 'py> Args<'a, 'py> {
         if v.is_instance_of::<pyo3::types::PyString>() {
             return Err(refuse());
         }
-        let items: Vec<Bound<'py, PyAny>> = v.try_iter().map_err(|_| refuse())?.collect::<PyResult<_>>()?;
+        let items: Vec<Bound<'py, PyAny>> = v
+            .try_iter()
+            .map_err(|_| refuse())?
+            .collect::<PyResult<_>>()?;
         if items.len() != len {
             return Err(refuse());
         }
@@ -172,14 +175,14 @@ impl<'a, 'py> Args<'a, 'py> {
             return Ok(None);
         };
         let items: Vec<Bound<'py, PyAny>> = match v.try_iter() {
-            Ok(it) if !v.is_instance_of::<pyo3::types::PyString>() => it.collect::<PyResult<_>>()?,
+            Ok(it) if !v.is_instance_of::<pyo3::types::PyString>() => {
+                it.collect::<PyResult<_>>()?
+            }
             _ => vec![v.clone()],
         };
         items
             .iter()
-            .map(|i| {
-                parse::finite(&i.str()?.to_string()).map_err(|e| self.refuse(name, &v, &e))
-            })
+            .map(|i| parse::finite(&i.str()?.to_string()).map_err(|e| self.refuse(name, &v, &e)))
             .collect::<PyResult<Vec<f64>>>()
             .map(Some)
     }
@@ -193,7 +196,11 @@ impl<'a, 'py> Args<'a, 'py> {
                     return Ok(p.inner);
                 }
                 let path: PathBuf = v.extract().map_err(|_| {
-                    self.refuse("params", &v, "expected a magpend.Params or a TOML file's path")
+                    self.refuse(
+                        "params",
+                        &v,
+                        "expected a magpend.Params or a TOML file's path",
+                    )
                 })?;
                 magpend::Params::from_file(&path)
                     .map_err(|e| errors::argument(self.py, errors::line(&e)))
@@ -245,9 +252,9 @@ impl<'a, 'py> Args<'a, 'py> {
         };
         let fields = PyDict::new(self.py);
         for name in PLAN_FIELDS {
-            let value = p.getattr(*name).map_err(|_| {
-                self.refuse("plan", &p, "expected a magpend.Plan")
-            })?;
+            let value = p
+                .getattr(*name)
+                .map_err(|_| self.refuse("plan", &p, "expected a magpend.Plan"))?;
             fields.set_item(*name, value)?;
         }
         let f = Args::of("Plan", &fields);
@@ -266,7 +273,10 @@ impl<'a, 'py> Args<'a, 'py> {
                 periods: u32::try_from(periods).map_err(|_| {
                     errors::argument(
                         self.py,
-                        format!("Plan(transient={periods}): too large: expected at most {}", u32::MAX),
+                        format!(
+                            "Plan(transient={periods}): too large: expected at most {}",
+                            u32::MAX
+                        ),
                     )
                 })?,
             },

@@ -51,7 +51,10 @@ impl PyObserver {
     /// Tells the callback the run is complete (for runs whose units finish on the engine's
     /// workers, where Python is not called).
     pub fn finish(&self) -> PyResult<()> {
-        let left = self.total.load(Ordering::Relaxed).saturating_sub(self.done.load(Ordering::Relaxed));
+        let left = self
+            .total
+            .load(Ordering::Relaxed)
+            .saturating_sub(self.done.load(Ordering::Relaxed));
         if left > 0 {
             self.advance(left);
         }
@@ -83,8 +86,7 @@ impl PyObserver {
         }
         let total = self.total.load(Ordering::Relaxed);
         let done = done.min(total);
-        if let Err(e) = Python::attach(|py| callback.bind(py).call1((done, total)).map(drop))
-        {
+        if let Err(e) = Python::attach(|py| callback.bind(py).call1((done, total)).map(drop)) {
             self.keep(e);
         }
     }

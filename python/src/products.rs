@@ -10,8 +10,8 @@ use magpend::analysis::basin_metrics::DEFAULT_BOX;
 use magpend::classify::attractor::{self, IdentityTolerance};
 use magpend::engine::select;
 use magpend::job::parse;
-use magpend::products::basin_metrics::MetricsSpec;
 use magpend::job::{DEFAULT_F, DEFAULT_F_AXIS, DEFAULT_IC, DEFAULT_IM, DEFAULT_IM_AXIS};
+use magpend::products::basin_metrics::MetricsSpec;
 use magpend::products::driver::{Dest, ProductError};
 use magpend::products::map::{self, Ensemble, MapReport, MapRun, MapSpec, MapSummary, RunReport};
 use magpend::products::{basins, sweep, trajectory};
@@ -97,11 +97,17 @@ fn dict<'py>(
     Ok(d)
 }
 
-fn run_items<'py>(py: Python<'py>, run: &RunReport) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
+fn run_items<'py>(
+    py: Python<'py>,
+    run: &RunReport,
+) -> PyResult<Vec<(&'static str, Bound<'py, PyAny>)>> {
     Ok(vec![
         ("tiles", run.tiles.into_pyobject(py)?.into_any()),
         ("resumed_tiles", run.resumed.into_pyobject(py)?.into_any()),
-        ("computed_steps", run.computed_steps.into_pyobject(py)?.into_any()),
+        (
+            "computed_steps",
+            run.computed_steps.into_pyobject(py)?.into_any(),
+        ),
         ("wall_s", run.wall_s.into_pyobject(py)?.into_any()),
     ])
 }
@@ -115,8 +121,14 @@ fn summary_items<'py>(
         counts.set_item(label, n)?;
     }
     Ok(vec![
-        ("instance_steps", s.instance_steps.into_pyobject(py)?.into_any()),
-        ("computed_steps", s.computed_steps.into_pyobject(py)?.into_any()),
+        (
+            "instance_steps",
+            s.instance_steps.into_pyobject(py)?.into_any(),
+        ),
+        (
+            "computed_steps",
+            s.computed_steps.into_pyobject(py)?.into_any(),
+        ),
         ("wall_s", s.wall_s.into_pyobject(py)?.into_any()),
         ("rate", s.rate().into_pyobject(py)?.into_any()),
         ("engine", s.engine.clone().into_pyobject(py)?.into_any()),
@@ -141,8 +153,9 @@ pub fn run_map<'py>(py: Python<'py>, kwargs: &Bound<'py, PyDict>) -> PyResult<Bo
     };
     let shard = match a.text("shard")? {
         None => Shard::ALL,
-        Some(s) => Shard::parse(&s)
-            .map_err(|e| errors::argument(py, format!("shard={s:?}: {e}")))?,
+        Some(s) => {
+            Shard::parse(&s).map_err(|e| errors::argument(py, format!("shard={s:?}: {e}")))?
+        }
     };
     let choice = a.engine()?;
     let spec = MapRun {
@@ -247,9 +260,18 @@ pub fn run_simulate<'py>(
                     .into_any(),
             ),
             ("t", numpy::PyArray1::from_slice(py, &tr.t).into_any()),
-            ("theta", numpy::PyArray1::from_slice(py, &tr.theta).into_any()),
-            ("omega", numpy::PyArray1::from_slice(py, &tr.omega).into_any()),
-            ("current", numpy::PyArray1::from_slice(py, &tr.current).into_any()),
+            (
+                "theta",
+                numpy::PyArray1::from_slice(py, &tr.theta).into_any(),
+            ),
+            (
+                "omega",
+                numpy::PyArray1::from_slice(py, &tr.omega).into_any(),
+            ),
+            (
+                "current",
+                numpy::PyArray1::from_slice(py, &tr.current).into_any(),
+            ),
         ],
     )
 }
@@ -319,7 +341,14 @@ pub fn run_basins<'py>(
     dict(
         py,
         vec![
-            ("attractors", res.clustering.attractors.len().into_pyobject(py)?.into_any()),
+            (
+                "attractors",
+                res.clustering
+                    .attractors
+                    .len()
+                    .into_pyobject(py)?
+                    .into_any(),
+            ),
             ("engine", res.engine.clone().into_pyobject(py)?.into_any()),
         ],
     )
@@ -346,7 +375,12 @@ pub fn run_sweep<'py>(
     let axis = match a.text("axis")? {
         Some(text) => sweep::SweepRange::parse(&text)
             .map_err(|e| errors::argument(py, format!("axis={text:?}: {e}")))?,
-        None => return Err(errors::argument(py, "axis= is required: expected \"im:MIN:MAX:N\" or \"f:MIN:MAX:N\"")),
+        None => {
+            return Err(errors::argument(
+                py,
+                "axis= is required: expected \"im:MIN:MAX:N\" or \"f:MIN:MAX:N\"",
+            ))
+        }
     };
     let spec = sweep::SweepRun {
         params: a.params()?,
@@ -380,7 +414,10 @@ pub fn run_sweep<'py>(
         py,
         vec![
             ("branches", res.branches.len().into_pyobject(py)?.into_any()),
-            ("instance_steps", res.instance_steps.into_pyobject(py)?.into_any()),
+            (
+                "instance_steps",
+                res.instance_steps.into_pyobject(py)?.into_any(),
+            ),
             ("wall_s", res.engine_s.into_pyobject(py)?.into_any()),
             ("engine", res.engine.clone().into_pyobject(py)?.into_any()),
         ],
