@@ -4,8 +4,8 @@ to its exit, outputs written; Python: outputs written and read back as numpy arr
 
     python python/bench/map_rate.py [--f MIN:MAX:N] [--im MIN:MAX:N] [--repeat R] [--bin PATH]
 
-Runs alternate (CLI, Python, CLI, ...) and the best of each is reported, so that a change of load
-on a shared machine hits both alike.
+Runs alternate (CLI, Python, CLI, ...) and the best and the median of each are reported, so that a
+change of load on a shared machine hits both alike.
 """
 
 import argparse
@@ -44,7 +44,8 @@ for _ in range(a.repeat):
     del r
 
 best_cli, best_py = min(cli), min(py)
+med_cli, med_py = sorted(cli)[len(cli) // 2], sorted(py)[len(py) // 2]
 print(f"map f={a.f} im={a.im} transient={a.transient} samples={a.samples}: {steps:.3e} instance-steps")
 print(f"CLI    {best_cli:6.2f} s  {steps / best_cli:.3e} instance-steps/s  (runs: {', '.join(f'{x:.2f}' for x in cli)})")
 print(f"Python {best_py:6.2f} s  {steps / best_py:.3e} instance-steps/s  (runs: {', '.join(f'{x:.2f}' for x in py)})")
-print(f"Python / CLI rate: {best_cli / best_py:.3f}")
+print(f"Python / CLI rate: {best_cli / best_py:.3f} (best), {med_cli / med_py:.3f} (median)")
