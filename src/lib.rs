@@ -120,6 +120,7 @@ pub mod classify;
 #[doc(hidden)]
 pub mod cli;
 pub mod engine;
+pub mod experiment;
 #[cfg(feature = "cli")]
 pub mod explore;
 pub mod integrate;

@@ -14,7 +14,7 @@ use crate::job::plan::{self, Plan, Transient};
 use crate::job::{flags, AxisSpec};
 use crate::model::{Current, CurrentKind, Params, TorqueModel};
 use crate::products::driver;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -236,24 +236,9 @@ pub struct EngineArgs {
 }
 
 impl EngineArgs {
-    /// Refuses flags that the backend ignores: `--adapter` with `--backend cpu`, `--threads`
-    /// with `--backend gpu`.
-    pub fn check(&self) -> Result<()> {
-        if let (Some(a), Backend::Cpu) = (&self.adapter, self.backend) {
-            bail!(
-                "--adapter '{}' names a GPU adapter, which --backend cpu does not use: expected --backend gpu or auto with it",
-                crate::text::truncate(a, 40)
-            );
-        }
-        if let (Some(t), Backend::Gpu) = (self.threads, self.backend) {
-            bail!("--threads {t} sets the CPU engine's threads, which --backend gpu does not use: expected --backend cpu or auto with it");
-        }
-        Ok(())
-    }
-
-    /// Builds the engine (what `auto` decided is said on stderr), after [`EngineArgs::check`].
+    /// Builds the engine (what `auto` decided is said on stderr); settings the backend ignores
+    /// are refused ([`EngineChoice::check`]).
     pub fn engine(&self) -> Result<Box<dyn Engine>> {
-        self.check()?;
         select::build(&self.choice(), &Lines)
     }
 

@@ -1,10 +1,14 @@
 //! Products: what each command delivers, computed through an engine (or the analysis) and
 //! written as outputs. Each product's driver lives here, so a library caller gets exactly what the
 //! CLI writes: [`map`] (resumable, sharded, merged), [`basins`], [`sweep`], [`multistability`],
-//! [`trajectory`], [`hb`], [`statics`], [`paper`], and [`overlay`] (curves over a map).
+//! [`trajectory`], [`hb`], [`statics`], [`paper`], [`overlay`] (curves over a map), [`classify`] and
+//! [`compare`] (measured records), and [`convert`] (between the torque models' constants).
 
 pub mod basin_metrics;
 pub mod basins;
+pub mod classify;
+pub mod compare;
+pub mod convert;
 pub mod driver;
 pub mod hb;
 pub mod map;
