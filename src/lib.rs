@@ -116,10 +116,12 @@
 pub mod analysis;
 pub mod choice;
 pub mod classify;
+#[cfg(feature = "cli")]
 #[doc(hidden)]
 pub mod cli;
 pub mod engine;
 pub mod experiment;
+#[cfg(feature = "cli")]
 pub mod explore;
 pub mod integrate;
 pub mod io;
