@@ -43,7 +43,8 @@ def test_other_threads_run_while_a_map_computes():
     counter.start()
     try:
         started = time.perf_counter()
-        magpend.map(**dict(LONG, tile=None))
+        # Eight times LONG's transient: long enough (about a second or more) on an idle machine.
+        magpend.map(**dict(LONG, tile=None, plan=magpend.Plan(transient=800, samples=20)))
         ended = time.perf_counter()
     finally:
         stop.set()
