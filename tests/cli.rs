@@ -301,6 +301,21 @@ print('ok', l.tolist())\n";
 }
 
 #[test]
+fn a_map_folder_holds_its_axes_as_cell_centres() {
+    // --f 2:6:5 has cells 0.8 Hz wide centred at 2.4, 3.2, ...; --im 0:1:3 cells of 1/3 A.
+    let dir = tempfile::tempdir().unwrap();
+    small_map(dir.path(), &[]);
+    let (f, f_shape) = magpend::io::npy::read::<f64>(&dir.path().join("f.npy")).unwrap();
+    let (im, im_shape) = magpend::io::npy::read::<f64>(&dir.path().join("im.npy")).unwrap();
+    assert_eq!((f_shape, im_shape), (vec![5], vec![3]));
+    let want_f = [2.4, 3.2, 4.0, 4.8, 5.6];
+    let want_im = [1.0 / 6.0, 0.5, 5.0 / 6.0];
+    for (got, want) in f.iter().zip(want_f).chain(im.iter().zip(want_im)) {
+        assert!((got - want).abs() < 1e-12, "{f:?} {im:?}");
+    }
+}
+
+#[test]
 fn map_is_deterministic_across_threads_at_the_cli() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     small_map(a.path(), &["--threads", "1"]);

@@ -268,6 +268,10 @@ pub fn write_outputs(
         l.finish()?;
     }
 
+    // The axes: the cells' centres, f along the columns and I_m along the rows (row 0 lowest).
+    io::npy::write(&dir.join("f.npy"), &spec.f.centres(), &[cols])?;
+    io::npy::write(&dir.join("im.npy"), &spec.im.centres(), &[rows])?;
+
     let counts: Vec<(i8, usize)> = (-1..=10i8)
         .map(|l| (l, labels.iter().filter(|&&x| x == l).count()))
         .collect();
