@@ -388,6 +388,8 @@ fn basins_command_writes_outputs_and_rejects_bad_axes() {
             "--omega=-1:1:4",
             "--alpha-samples",
             "3",
+            "--box",
+            "2",
         ])
         .args([
             "--transient",
@@ -536,3 +538,40 @@ fn fig20b_basins_agree_in_f32() {
 
 /// Cells of the 6 × 6 Fig 20b grid that must be in the same basin in f32 and f64.
 const MIN_SAME_BASIN: usize = 32;
+
+#[test]
+fn metrics_a_grid_cannot_give_are_reported_as_not_computed_never_as_numbers() {
+    // A 4×4 picture holds no 5×5 box and, with one attractor, no boundary: S_b and α do not exist.
+    let dir = tempfile::tempdir().unwrap();
+    let out = common::magpend()
+        .args([
+            "basins",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--f",
+            "3.2",
+            "--im",
+            "1e-3",
+        ])
+        .args(["--theta=-0.5:0.5:4", "--omega=-1:1:4", "--transient", "10"])
+        .args(["--samples", "16", "--out"])
+        .arg(dir.path().join("b"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("basin entropy: not computed"), "{text}");
+    assert!(
+        text.contains("uncertainty exponent: not computed"),
+        "{text}"
+    );
+    assert!(
+        !text.to_lowercase().contains("nan") && !text.contains("S_b ="),
+        "{text}"
+    );
+}

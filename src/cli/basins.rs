@@ -188,33 +188,48 @@ impl BasinsCmd {
 fn print_metrics(m: &BasinMetrics) {
     let e = &m.entropy;
     let u = &m.uncertainty;
-    println!(
-        "basin entropy S_b = {:.4}, boundary basin entropy S_bb = {:.4} (ln 2 = {:.4}; {} of {} boxes of {}x{} on the boundary){}",
-        e.s_b,
-        e.s_bb,
-        std::f64::consts::LN_2,
-        e.boundary_boxes,
-        e.boxes,
-        e.box_side,
-        e.box_side,
-        if e.fractal_by_ln2 { ": S_bb > ln 2, fractal boundary" } else { "" }
-    );
+    if e.boxes == 0 {
+        println!(
+            "basin entropy: not computed (the grid holds no whole box of {}x{} cells; expected --box at most the grid's smaller side)",
+            e.box_side, e.box_side
+        );
+    } else {
+        println!(
+            "basin entropy S_b = {:.4}, boundary basin entropy S_bb = {:.4} (ln 2 = {:.4}; {} of {} boxes of {}x{} on the boundary){}",
+            e.s_b,
+            e.s_bb,
+            std::f64::consts::LN_2,
+            e.boundary_boxes,
+            e.boxes,
+            e.box_side,
+            e.box_side,
+            if e.fractal_by_ln2 { ": S_bb > ln 2, fractal boundary" } else { "" }
+        );
+    }
     let f: Vec<String> = u
         .epsilon_cells
         .iter()
         .zip(&u.uncertain_fraction)
         .map(|(e, f)| format!("{e}:{f:.3}"))
         .collect();
-    println!(
-        "uncertainty exponent alpha = {:.3} +- {:.3} (f(eps) among boundary cells, eps in cells: {}; {} samples per eps, {:.1}% of cells on the boundary; {} instances in {:.1} s)",
-        u.alpha,
-        u.alpha_error,
-        f.join(" "),
-        u.samples,
-        100.0 * u.boundary_share,
-        m.instances,
-        m.wall_s
-    );
+    if u.alpha.is_finite() && u.alpha_error.is_finite() {
+        println!(
+            "uncertainty exponent alpha = {:.3} +- {:.3} (f(eps) among boundary cells, eps in cells: {}; {} samples per eps, {:.1}% of cells on the boundary; {} instances in {:.1} s)",
+            u.alpha,
+            u.alpha_error,
+            f.join(" "),
+            u.samples,
+            100.0 * u.boundary_share,
+            m.instances,
+            m.wall_s
+        );
+    } else {
+        println!(
+            "uncertainty exponent: not computed (fewer than 3 values of eps with uncertain points among {} boundary samples per eps; {:.1}% of cells on the boundary)",
+            u.samples,
+            100.0 * u.boundary_share
+        );
+    }
     match &m.wada {
         Some(w) => println!(
             "Wada (merging, {} attractors): {} (least share of a merged boundary within {} cell(s) of another {:.3}; max distance {} cells)",

@@ -44,8 +44,9 @@ pub struct HbCmd {
     /// Periods over which θm and the mean are measured.
     #[arg(long, value_name = "PERIODS", default_value_t = 40, value_parser = parse::count, allow_negative_numbers = true)]
     periods: u32,
-    /// With --simulate: refuse more instance-steps than this in all.
-    #[arg(long, value_name = "STEPS", default_value = "1e13", value_parser = parse::big_count)]
+    /// With --simulate: refuse more instance-steps than this in all (single trajectories on the
+    /// CPU f64 path at some 1e7 steps/s per core: 1e11 is about an hour on 2 cores).
+    #[arg(long, value_name = "STEPS", default_value = "1e11", value_parser = parse::big_count)]
     max_steps: u64,
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "out-hb")]
