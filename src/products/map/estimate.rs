@@ -158,7 +158,10 @@ fn disk(spec: &MapSpec, plan: &Plan, tiling: &Tiling, shard: Shard) -> Disk {
     let mut arrays = npy::file_bytes::<i8>(&s)
         + 2 * npy::file_bytes::<f64>(&s)
         + npy::file_bytes::<u32>(&s)
-        + 2 * npy::file_bytes::<f64>(&v);
+        + 2 * npy::file_bytes::<f64>(&v)
+        // f.npy and im.npy, the axes.
+        + npy::file_bytes::<f64>(&[cols])
+        + npy::file_bytes::<f64>(&[rows]);
     let (w, h) = map_image::SIZE;
     let png = |width: u64, height: u64| height * (3 * width + 1) * 1001 / 1000 + 4096;
     let figure = png(w as u64, h as u64);
