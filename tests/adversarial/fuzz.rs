@@ -164,14 +164,15 @@ struct Flag {
 }
 
 /// The flags of `magpend SUB --help`, without `--help`, `--version` and `--out` (every case
-/// writes into its own temporary folder).
-fn flags_of(sub: &str) -> Vec<Flag> {
+/// writes into its own temporary folder), and whether SUB takes `--out`.
+fn flags_of(sub: &str) -> (Vec<Flag>, bool) {
     let out = Command::new(env!("CARGO_BIN_EXE_magpend"))
         .args([sub, "--help"])
         .output()
         .unwrap();
     assert!(out.status.success(), "{sub} --help failed");
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let takes_out = text.contains("--out <");
     let mut flags: Vec<Flag> = Vec::new();
     let mut in_choices = false;
     for line in text.lines() {
@@ -212,7 +213,7 @@ fn flags_of(sub: &str) -> Vec<Flag> {
             in_choices = false;
         }
     }
-    flags
+    (flags, takes_out)
 }
 
 /// Hostile scalars: zero, negatives, the edges of u32 and u64, tiny and huge, non-finite, empty.
@@ -500,8 +501,9 @@ fn hostile_argument_vectors_over_every_subcommand_end_cleanly() {
     let mut helps: BTreeMap<&str, Vec<Flag>> = BTreeMap::new();
     let mut takes_out: BTreeMap<&str, bool> = BTreeMap::new();
     for (sub, ..) in &bases {
-        helps.insert(sub, flags_of(sub));
-        takes_out.insert(sub, sub_has_out(sub));
+        let (flags, out) = flags_of(sub);
+        helps.insert(sub, flags);
+        takes_out.insert(sub, out);
     }
     let root = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();
@@ -595,13 +597,4 @@ fn hostile_argument_vectors_over_every_subcommand_end_cleanly() {
         failures.len(),
         failures.join("\n")
     );
-}
-
-/// Whether `magpend SUB` takes `--out` (read from its help; `flags_of` leaves it out).
-fn sub_has_out(sub: &str) -> bool {
-    let out = Command::new(env!("CARGO_BIN_EXE_magpend"))
-        .args([sub, "--help"])
-        .output()
-        .unwrap();
-    String::from_utf8_lossy(&out.stdout).contains("--out <")
 }
